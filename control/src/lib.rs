@@ -1,0 +1,1 @@
+//! UR10 kinematics, reachability, trajectory generation and the joint-setpoint stream.

@@ -1,0 +1,1 @@
+//! Offline grasp database and online grasp detection for dual-arm chair grasping.

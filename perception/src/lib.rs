@@ -1,0 +1,1 @@
+//! Depth-camera point-cloud segmentation and non-rigid registration (CPD).

@@ -1,0 +1,1 @@
+//! Simulated depth cameras, Bullet physics of the lift, episodes and the benchmark.
