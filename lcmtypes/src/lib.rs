@@ -25,3 +25,6 @@ pub struct DecodeError {
     pub field: String,
     pub problem: String,
 }
+
+/// The liblcm transport (FFI): create, publish, subscribe, handle.
+pub mod transport;
