@@ -28,3 +28,6 @@ pub struct DecodeError {
 
 /// The liblcm transport (FFI): create, publish, subscribe, handle.
 pub mod transport;
+
+/// Recording bus traffic into MCAP and replaying it.
+pub mod record;
