@@ -26,6 +26,58 @@ pub struct DecodeError {
     pub problem: String,
 }
 
+/// Why a message could not be encoded (a count member that does not match its
+/// array, a string with a NUL byte); names the field.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot encode {type_name}.{field}: {problem}")]
+pub struct EncodeError {
+    pub type_name: &'static str,
+    pub field: String,
+    pub problem: String,
+}
+
+/// One generated type: full name, fingerprint, and the `.lcm` source it came from
+/// (e.g. the schema of an MCAP channel).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TypeInfo {
+    pub name: &'static str,
+    pub fingerprint: u64,
+    pub lcm_source: &'static str,
+}
+
+/// Channel names and the channel prefix (see `lcmtypes/README.md`).
+pub mod channels;
+pub use channels::channel;
+
+/// The generator (parser, fingerprint, emitters) that `build.rs` runs; public
+/// for the compatibility tests.
+#[doc(hidden)]
+pub mod codegen;
+
+/// Deterministic filling of messages (compatibility and property tests).
+pub mod fill;
+
+/// Wire-format runtime of the generated code.
+#[doc(hidden)]
+pub mod wire;
+
+/// The types of LCM package `chairlift`, generated from `lcmtypes/*.lcm`.
+/// `depth_frame_t` is `DepthFrame`, and so on; also re-exported at the crate root.
+pub mod chairlift {
+    include!(concat!(env!("OUT_DIR"), "/chairlift.rs"));
+}
+pub use chairlift::{
+    Contact, DepthFrame, DualGrasp, DualGraspSet, EpisodeStatus, Grasp, GripperCommand, GripperState, Heartbeat,
+    JointSetpoint, JointState, PointCloud, Pose, TYPES,
+};
+
+/// Types generated from `tests/codegen_fixtures/` that exercise every feature
+/// of the generator; not chairlift messages.
+#[doc(hidden)]
+pub mod chairlift_fixture {
+    include!(concat!(env!("OUT_DIR"), "/chairlift_fixture.rs"));
+}
+
 /// The liblcm transport (FFI): create, publish, subscribe, handle.
 pub mod transport;
 
