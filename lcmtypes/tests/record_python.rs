@@ -1,0 +1,49 @@
+//! A recording is readable by PyPI's mcap reader and decodable with lcm-gen's
+//! Python bindings.
+mod bus_support;
+
+use std::process::Command;
+
+use bus_support::{lcm_gen_python, probe_lcm_path, python, python_dir, Probe, PROBE_LCM};
+use lcmtypes::record::{RecordingFile, TypeInfo, TypeRegistry};
+use lcmtypes::Message;
+
+#[test]
+fn pypi_mcap_reads_the_recording_and_lcm_gen_python_decodes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let gen = dir.path().join("py");
+    lcm_gen_python(&[probe_lcm_path()], &gen);
+    let path = dir.path().join("run.mcap");
+    let registry = TypeRegistry::new().with(TypeInfo::of::<Probe>(PROBE_LCM));
+    let mut f = RecordingFile::create(&path, registry).unwrap();
+    let probes: Vec<Probe> = (0..4).map(Probe::sample).collect();
+    for (i, p) in probes.iter().enumerate() {
+        f.recorder().record("PROBE", &p.encode(), 1_700_000_000_000_000 + i as i64 * 1000).unwrap();
+    }
+    f.recorder().record("BLOB", &[9; 12], 1_700_000_000_500_000).unwrap();
+    f.finish().unwrap();
+
+    let out = Command::new(python())
+        .arg(python_dir().join("mcap_read.py"))
+        .arg(&path)
+        .env("PYTHONPATH", &gen)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "mcap_read.py failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 6, "{stdout}");
+    for (i, (line, probe)) in lines.iter().zip(&probes).enumerate() {
+        assert_eq!(line["topic"], "PROBE");
+        assert_eq!(line["message_encoding"], "lcm");
+        assert_eq!(line["metadata"]["fingerprint"], "0xc269e552b8168661");
+        assert_eq!(line["schema"]["name"], "chairlift_test.probe_t");
+        assert_eq!(line["schema"]["encoding"], "lcm");
+        assert_eq!(line["schema"]["data"], PROBE_LCM);
+        assert_eq!(line["log_time"], 1_700_000_000_000_000_000u64 + i as u64 * 1_000_000);
+        assert_eq!(line["message"], probe.to_json(), "message {i} decoded by Python");
+    }
+    assert_eq!(lines[4]["topic"], "BLOB");
+    assert!(lines[4]["schema"].is_null());
+    assert_eq!(lines[5]["summary_messages"], 5);
+}
