@@ -1,0 +1,230 @@
+//! Procedural chairs: unions of cuboids and cylinders.
+//!
+//! A [`Chair`] is a list of [`Part`]s, each a convex solid ([`PartShape`]) placed
+//! by its pose `X_WP` in the world frame (metres, z up, chair standing on z = 0,
+//! footprint centred at the origin, facing +x: the backrest is toward -x). The
+//! parts double as the convex decomposition the physics needs. Parts touch or
+//! overlap by a few millimetres at joints (so the union is connected); the mass
+//! properties sum the parts, so those overlaps are counted twice (well below 1 %
+//! of the mass).
+//!
+//! Kinds ([`ChairKind`]), each drawn from its own seeded ranges (see the kind's
+//! file for the ranges):
+//! - `dining` ([`dining`]): four legs, flat seat, solid backrest plate on posts;
+//! - `ladder` ([`ladder`]): four legs with stretchers, ladder (horizontal slats) or
+//!   spindle (vertical slats) back;
+//! - `armchair` ([`armchair`]): four legs, backrest, armrests on posts;
+//! - `desk` ([`desk`]): five-star base on casters, column, cushion seat, backrest on
+//!   an L-bar, optional arms;
+//! - `arched` ([`arched`]): backrest bent into an arc in plan, with an arched top
+//!   edge, built from thin cuboid segments;
+//! - `stool` ([`stool`]): round or square seat, three or four splayed legs, optional
+//!   stretchers, no backrest.
+//!
+//! Common dimensions: seat top 0.40-0.50 m above the floor, overall height
+//! 0.75-1.10 m (a stool's overall height is its seat height), legs and slats a
+//! few centimetres thick.
+
+pub mod arched;
+pub mod armchair;
+mod builder;
+pub mod desk;
+pub mod dining;
+mod four_legs;
+pub mod ladder;
+mod mass;
+mod shapes;
+pub mod stool;
+
+pub use mass::MassProperties;
+
+use crate::TriMesh;
+use nalgebra::{Isometry3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+use thiserror::Error;
+
+/// Number of sides of the polygonal cylinder meshes.
+pub const CYLINDER_SEGMENTS: usize = 24;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ChairKind {
+    Dining,
+    Ladder,
+    Armchair,
+    Desk,
+    Arched,
+    Stool,
+}
+
+impl ChairKind {
+    pub const ALL: [ChairKind; 6] = [
+        ChairKind::Dining,
+        ChairKind::Ladder,
+        ChairKind::Armchair,
+        ChairKind::Desk,
+        ChairKind::Arched,
+        ChairKind::Stool,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ChairKind::Dining => "dining",
+            ChairKind::Ladder => "ladder",
+            ChairKind::Armchair => "armchair",
+            ChairKind::Desk => "desk",
+            ChairKind::Arched => "arched",
+            ChairKind::Stool => "stool",
+        }
+    }
+
+    /// Whether the kind has a backrest (all but the stool).
+    pub fn has_backrest(self) -> bool {
+        self != ChairKind::Stool
+    }
+}
+
+impl fmt::Display for ChairKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum ChairSpecError {
+    #[error("unknown chair kind {0:?} (expected one of dining, ladder, armchair, desk, arched, stool)")]
+    UnknownKind(String),
+    #[error("chair {0:?} is not KIND:SEED (e.g. dining:3)")]
+    Syntax(String),
+    #[error("chair {spec:?}: seed {seed:?} is not a non-negative integer")]
+    BadSeed { spec: String, seed: String },
+}
+
+impl FromStr for ChairKind {
+    type Err = ChairSpecError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let t = s.trim().to_ascii_lowercase();
+        ChairKind::ALL
+            .into_iter()
+            .find(|k| k.name() == t)
+            .ok_or_else(|| ChairSpecError::UnknownKind(s.to_string()))
+    }
+}
+
+/// A chair named `KIND:SEED`, e.g. `dining:3`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct ChairSpec {
+    pub kind: ChairKind,
+    pub seed: u64,
+}
+
+impl FromStr for ChairSpec {
+    type Err = ChairSpecError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (k, seed) = s
+            .split_once(':')
+            .ok_or_else(|| ChairSpecError::Syntax(s.to_string()))?;
+        let kind = k.parse()?;
+        let seed = seed.trim().parse::<u64>().map_err(|_| ChairSpecError::BadSeed {
+            spec: s.to_string(),
+            seed: seed.to_string(),
+        })?;
+        Ok(ChairSpec { kind, seed })
+    }
+}
+
+impl fmt::Display for ChairSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.kind, self.seed)
+    }
+}
+
+impl ChairSpec {
+    pub fn generate(&self) -> Chair {
+        Chair::generate(self.kind, self.seed)
+    }
+}
+
+/// A convex solid in its own frame P (centred at P's origin).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum PartShape {
+    /// Box with the given half extents along P's axes.
+    Cuboid { half_extents: Vector3<f64> },
+    /// Circular cylinder whose axis is P's z axis.
+    Cylinder { radius: f64, half_height: f64 },
+}
+
+/// One solid of a chair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct Part {
+    pub name: String,
+    pub shape: PartShape,
+    /// Pose of the part frame P in the world W.
+    pub X_WP: Isometry3<f64>,
+}
+
+impl Part {
+    /// The part's closed, outward-wound surface in the world frame.
+    pub fn mesh(&self) -> TriMesh {
+        let mut m = self.shape.local_mesh();
+        for v in &mut m.vertices {
+            *v = self.X_WP * *v;
+        }
+        m
+    }
+}
+
+/// A procedural chair; see the module docs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Chair {
+    pub kind: ChairKind,
+    pub seed: u64,
+    pub parts: Vec<Part>,
+    /// Height of the top of the seat above the floor (m).
+    pub seat_height: f64,
+}
+
+impl Chair {
+    /// Draws the chair of `kind` for `seed` (the same pair always gives the same chair).
+    pub fn generate(kind: ChairKind, seed: u64) -> Chair {
+        let mut b = builder::Builder::new(kind, seed);
+        match kind {
+            ChairKind::Dining => dining::build(&mut b),
+            ChairKind::Ladder => ladder::build(&mut b),
+            ChairKind::Armchair => armchair::build(&mut b),
+            ChairKind::Desk => desk::build(&mut b),
+            ChairKind::Arched => arched::build(&mut b),
+            ChairKind::Stool => stool::build(&mut b),
+        }
+        b.finish()
+    }
+
+    /// All parts' closed surfaces together (parts are not merged: they touch or
+    /// overlap at joints).
+    pub fn mesh(&self) -> TriMesh {
+        let mut m = TriMesh::default();
+        for p in &self.parts {
+            m.append(&p.mesh());
+        }
+        m
+    }
+
+    /// Mass, centre of mass and inertia (about the centre of mass, world axes) for a
+    /// uniform density in kg/m³ (wood ≈ 600).
+    pub fn mass_properties(&self, density_kg_m3: f64) -> MassProperties {
+        mass::of_parts(&self.parts, density_kg_m3)
+    }
+
+    /// Bounding box of the chair's surface.
+    pub fn aabb(&self) -> (nalgebra::Point3<f64>, nalgebra::Point3<f64>) {
+        self.mesh().aabb()
+    }
+
+    /// `KIND:SEED`.
+    pub fn spec(&self) -> ChairSpec {
+        ChairSpec { kind: self.kind, seed: self.seed }
+    }
+}
