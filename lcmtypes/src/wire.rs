@@ -95,6 +95,9 @@ impl FieldError {
     }
 }
 
+/// How many more (empty) rows than bytes left an outer array level may have.
+pub const ROW_SLACK: u128 = 1024;
+
 /// A cursor over a received buffer.
 #[derive(Debug, Clone)]
 pub struct Reader<'a> {
@@ -165,23 +168,26 @@ impl<'a> Reader<'a> {
     }
 
     /// Before allocating an array with dimensions `dims` (name, value) whose
-    /// elements take at least `elem_min` bytes: no size is negative, and neither
-    /// the number of elements at any nesting level nor the smallest total size
-    /// exceeds the bytes left. This bounds every allocation by the buffer size.
+    /// elements take at least `elem_min` bytes: no size is negative, the
+    /// smallest total size does not exceed the bytes left, and the number of
+    /// rows at every outer nesting level (each an allocated `Vec`, even when
+    /// empty) exceeds the bytes left by at most [`ROW_SLACK`]. This bounds
+    /// every allocation by the buffer size.
     pub fn check_array(&self, dims: &[(&'static str, i64)], elem_min: usize) -> Result<(), Problem> {
         let left = self.remaining();
         let mut product: u128 = 1;
-        for &(name, value) in dims {
+        let mut rows_ok = true;
+        for (k, &(name, value)) in dims.iter().enumerate() {
             if value < 0 {
                 return Err(Problem::NegativeCount { count: name, value });
             }
             product = product.saturating_mul(value as u128);
-            if product > left as u128 {
-                break;
+            if k + 1 < dims.len() && product > left as u128 + ROW_SLACK {
+                rows_ok = false;
             }
         }
         let min_bytes = product.saturating_mul(elem_min.max(1) as u128);
-        if product > left as u128 || min_bytes > left as u128 {
+        if !rows_ok || min_bytes > left as u128 {
             let counts = dims.iter().map(|(n, v)| format!("{n} = {v}")).collect::<Vec<_>>().join(" x ");
             return Err(Problem::CountTooLarge { counts, min_bytes, left });
         }
