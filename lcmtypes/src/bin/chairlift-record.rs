@@ -1,0 +1,179 @@
+//! chairlift-record: record all LCM traffic into MCAP, or replay a recording.
+//!
+//!   chairlift-record F.mcap [--duration S] [--channels REGEX] [--json]
+//!   chairlift-record --replay F.mcap [--speed X] [--json]
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use lcmtypes::record::{self, RecordingFile, RecordSummary};
+use lcmtypes::transport::{Lcm, UrlPolicy};
+
+/// Record all chairlift LCM traffic into an MCAP file (message encoding `lcm`,
+/// schema = the type's .lcm text, fingerprint in the channel metadata), or play
+/// a recording back onto the bus with its recorded timing.
+#[derive(Parser, Debug)]
+#[command(name = "chairlift-record", version)]
+struct Args {
+    /// Output MCAP file (recording mode).
+    #[arg(required_unless_present = "replay", conflicts_with = "replay")]
+    out: Option<PathBuf>,
+    /// Play this MCAP file back onto the bus instead of recording.
+    #[arg(long, value_name = "F.mcap")]
+    replay: Option<PathBuf>,
+    /// LCM URL; default $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0.
+    #[arg(long)]
+    url: Option<String>,
+    /// Allow a udpm URL whose ttl is not 0 (traffic may leave this host).
+    #[arg(long)]
+    allow_nonzero_ttl: bool,
+    /// Record only channels matching this regular expression (liblcm syntax).
+    #[arg(long, default_value = ".*")]
+    channels: String,
+    /// Stop recording after this many seconds (default: until SIGINT/SIGTERM).
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+    /// Replay speed multiplier (2 = twice as fast).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Print a machine-readable summary on stdout (logs go to stderr).
+    #[arg(long)]
+    json: bool,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    STOP.store(true, Ordering::SeqCst);
+}
+
+/// SIGINT and SIGTERM set STOP (no SA_RESTART, so a waiting poll wakes up).
+fn install_signal_handlers() -> Result<()> {
+    for sig in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: a zeroed sigaction with an async-signal-safe handler that only
+        // stores to an atomic.
+        let rc = unsafe {
+            let mut sa: libc::sigaction = std::mem::zeroed();
+            sa.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+            libc::sigemptyset(&mut sa.sa_mask);
+            libc::sigaction(sig, &sa, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            bail!("cannot install the handler for signal {sig}: {}", std::io::Error::last_os_error());
+        }
+    }
+    Ok(())
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Err(e) = run(&args) {
+        eprintln!("chairlift-record: error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(args: &Args) -> Result<()> {
+    install_signal_handlers()?;
+    let policy = if args.allow_nonzero_ttl { UrlPolicy::AllowNonzeroTtl } else { UrlPolicy::LocalOnly };
+    let mut lcm = Lcm::from_url_or_env(args.url.as_deref(), policy).context("opening the LCM bus")?;
+    match (&args.replay, &args.out) {
+        (Some(input), _) => replay(args, &lcm, input),
+        (None, Some(out)) => record(args, &mut lcm, out),
+        (None, None) => bail!("give an output file to record into, or --replay F.mcap"),
+    }
+}
+
+fn record(args: &Args, lcm: &mut Lcm, out: &PathBuf) -> Result<()> {
+    let duration = match args.duration {
+        Some(d) if !(d.is_finite() && d > 0.0) => bail!("--duration {d}: must be a positive number of seconds"),
+        Some(d) => Some(Duration::from_secs_f64(d)),
+        None => None,
+    };
+    let registry = lcmtypes::record::TypeRegistry::chairlift();
+    let mut file = RecordingFile::create(out, registry).with_context(|| format!("creating {}", out.display()))?;
+    eprintln!(
+        "chairlift-record: recording {:?} on {} into {}{}",
+        args.channels,
+        lcm.url(),
+        out.display(),
+        duration.map_or(" until SIGINT/SIGTERM".to_string(), |d| format!(" for {:.1} s", d.as_secs_f64()))
+    );
+    let start = Instant::now();
+    let mut last_report = Instant::now();
+    record::record_until(lcm, &args.channels, file.recorder(), |rec| {
+        if last_report.elapsed() >= Duration::from_secs(5) && !args.json {
+            last_report = Instant::now();
+            eprintln!("chairlift-record: {} messages so far", rec.summary().messages);
+        }
+        STOP.load(Ordering::SeqCst) || duration.is_some_and(|d| start.elapsed() >= d)
+    })
+    .with_context(|| format!("recording into {}", out.display()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let summary = file.finish().with_context(|| format!("finishing {}", out.display()))?;
+    eprintln!(
+        "chairlift-record: wrote {} messages ({} bytes, {} of unknown types) on {} channels to {}",
+        summary.messages,
+        summary.bytes,
+        summary.unknown_messages,
+        summary.channels.len(),
+        out.display()
+    );
+    if args.json {
+        println!("{}", record_json(out, &summary, seconds, STOP.load(Ordering::SeqCst)));
+    }
+    Ok(())
+}
+
+fn record_json(out: &std::path::Path, s: &RecordSummary, seconds: f64, interrupted: bool) -> serde_json::Value {
+    serde_json::json!({
+        "file": out.display().to_string(),
+        "messages": s.messages,
+        "bytes": s.bytes,
+        "unknown_messages": s.unknown_messages,
+        "seconds": seconds,
+        "interrupted": interrupted,
+        "first_utime": s.first_utime,
+        "last_utime": s.last_utime,
+        "channels": s.channels.iter().map(|c| serde_json::json!({
+            "channel": c.channel, "type": c.type_name, "fingerprint": c.fingerprint,
+            "messages": c.messages, "bytes": c.bytes,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn replay(args: &Args, lcm: &Lcm, input: &PathBuf) -> Result<()> {
+    let messages = record::read_recording(input).with_context(|| format!("reading {}", input.display()))?;
+    eprintln!(
+        "chairlift-record: replaying {} messages from {} onto {} at speed {}",
+        messages.len(),
+        input.display(),
+        lcm.url(),
+        args.speed
+    );
+    let summary = record::replay(&messages, &lcm.publisher(), args.speed, &STOP)
+        .with_context(|| format!("replaying {}", input.display()))?;
+    eprintln!(
+        "chairlift-record: published {} messages in {:.2} s{}",
+        summary.messages,
+        summary.seconds,
+        if summary.interrupted { " (interrupted)" } else { "" }
+    );
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "file": input.display().to_string(),
+                "messages": summary.messages,
+                "bytes": summary.bytes,
+                "recorded_seconds": summary.recorded_seconds,
+                "seconds": summary.seconds,
+                "speed": args.speed,
+                "interrupted": summary.interrupted,
+            })
+        );
+    }
+    Ok(())
+}
