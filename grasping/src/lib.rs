@@ -1,3 +1,6 @@
 //! Offline grasp database and online grasp detection for dual-arm chair grasping.
+#![allow(non_snake_case)]
 
 pub mod analysis;
+pub mod gripper;
+pub mod hypothesis;
