@@ -47,3 +47,53 @@ fn pypi_mcap_reads_the_recording_and_lcm_gen_python_decodes_it() {
     assert!(lines[4]["schema"].is_null());
     assert_eq!(lines[5]["summary_messages"], 5);
 }
+
+#[test]
+fn every_chairlift_type_decodes_in_python_from_the_recorded_schema_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("all.mcap");
+    let mut f = RecordingFile::create(&path, TypeRegistry::chairlift()).unwrap();
+    let mut expected = Vec::new();
+    for (i, t) in lcmtypes::TYPES.iter().enumerate() {
+        for seed in [1, 2] {
+            let data = lcmtypes::chairlift::dispatch_filled_encoding(t.name, seed).unwrap();
+            f.recorder().record(&format!("T_{}", t.name), &data, 1_700_000_000_000_000 + i as i64).unwrap();
+            expected.push(t.name);
+        }
+    }
+    let summary = f.finish().unwrap();
+    assert_eq!(summary.unknown_messages, 0);
+
+    // No PYTHONPATH: the only bindings are the ones generated from the file.
+    let out = Command::new(python())
+        .arg(python_dir().join("mcap_read.py"))
+        .arg("--from-schema")
+        .arg(&path)
+        .env_remove("PYTHONPATH")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "mcap_read.py failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), expected.len() + 1);
+    for (line, name) in lines.iter().zip(&expected) {
+        assert_eq!(line["schema"]["name"], *name);
+        assert_eq!(line["topic"], format!("T_{name}"));
+        let t = lcmtypes::TYPES.iter().find(|t| t.name == *name).unwrap();
+        assert_eq!(line["metadata"]["fingerprint"], format!("{:#018x}", t.fingerprint));
+        assert!(line["schema"]["data"].as_str().unwrap().starts_with(t.lcm_source));
+        assert_eq!(line["reencoded_equal"], true, "{name}: Python's re-encoding differs");
+    }
+}
+
+#[test]
+fn nested_schemas_carry_their_nested_types() {
+    let reg = TypeRegistry::chairlift();
+    assert_eq!(reg.len(), lcmtypes::TYPES.len());
+    let set = reg.get(lcmtypes::DualGraspSet::FINGERPRINT).unwrap();
+    for nested in ["struct dual_grasp_t", "struct grasp_t", "struct contact_t"] {
+        assert!(set.schema.contains(nested), "dual_grasp_set_t schema lacks {nested}");
+    }
+    let hb = reg.get(lcmtypes::Heartbeat::FINGERPRINT).unwrap();
+    assert_eq!(hb.schema, lcmtypes::Heartbeat::LCM_SOURCE, "no nesting, just its own text");
+}
