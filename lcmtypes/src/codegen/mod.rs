@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 pub enum CodegenError {
     Io { path: PathBuf, error: std::io::Error },
     Parse(ParseError),
-    UnknownType { struct_name: String, member: String, type_name: String },
+    UnknownType { file: String, struct_name: String, member: String, type_name: String },
     DuplicateStruct { name: String, files: (String, String) },
     Recursive { struct_name: String },
     Unsupported { what: String },
@@ -42,8 +42,8 @@ impl fmt::Display for CodegenError {
         match self {
             CodegenError::Io { path, error } => write!(f, "{}: {error}", path.display()),
             CodegenError::Parse(e) => write!(f, "{e}"),
-            CodegenError::UnknownType { struct_name, member, type_name } => {
-                write!(f, "{struct_name}.{member}: unknown type `{type_name}` (no .lcm file defines it)")
+            CodegenError::UnknownType { file, struct_name, member, type_name } => {
+                write!(f, "{file}: {struct_name}.{member}: unknown type `{type_name}` (no .lcm file defines it)")
             }
             CodegenError::DuplicateStruct { name, files } => {
                 write!(f, "type `{name}` is defined in both {} and {}", files.0, files.1)
@@ -115,9 +115,10 @@ impl Schema {
                 if let TypeRef::Struct { package, name } = &m.ty {
                     if schema.lookup(package, name).is_none() {
                         return Err(CodegenError::UnknownType {
+                            file: s.file.clone(),
                             struct_name: s.full_name(),
                             member: m.name.clone(),
-                            type_name: format!("{package}.{name}"),
+                            type_name: if package.is_empty() { name.clone() } else { format!("{package}.{name}") },
                         });
                     }
                 }
