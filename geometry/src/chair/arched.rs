@@ -3,7 +3,7 @@
 //! segments — the shape the paper's single-template method failed on.
 //!
 //! Ranges: four-leg base as dining; arc radius 0.28-0.60 m (smaller = more bent),
-//! 9-13 segments 15-25 mm thick; band from 0.10-0.20 m above the seat to an edge
+//! 15-21 segments 15-25 mm thick; band from 0.10-0.20 m above the seat to an edge
 //! height rising to the middle (arch rise 0.04-0.15 m), top 0.78-1.05 m; tilt 0-10°.
 
 use super::builder::{frame_z_along, tilt_about_y, Builder};
@@ -14,7 +14,7 @@ pub(crate) fn build(b: &mut Builder) {
     let p = FourLegParams::draw(b);
     let legs = draw_seat_and_legs(b, &p);
     let radius = b.u(0.28, 0.60);
-    let n = b.int(9, 13);
+    let n = b.int(15, 21);
     let thick = b.u(0.015, 0.025);
     let band_lo = p.seat_h + b.u(0.10, 0.20);
     let overall = b.u(0.78, 1.05);

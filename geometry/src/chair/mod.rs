@@ -33,6 +33,7 @@ pub mod dining;
 mod four_legs;
 pub mod ladder;
 mod mass;
+mod picture;
 mod shapes;
 pub mod stool;
 

@@ -1,0 +1,35 @@
+//! `chairlift-sim`: thin dispatcher over the simulator's subcommands. Each
+//! subcommand lives in its own `cmd_*.rs` beside this file; to add one, add a
+//! `mod`, a variant of [`Command`] and a match arm.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cmd_chair;
+
+#[derive(Parser)]
+#[command(name = "chairlift-sim", version, about = "chairlift simulator: procedural chairs, depth cameras, physics episodes")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate one procedural chair: mesh (OBJ or PLY), optional PNG picture.
+    Chair(cmd_chair::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Chair(args) => cmd_chair::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("chairlift-sim: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
