@@ -7,26 +7,27 @@ use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use bus_support::{lcm_gen_python, probe_lcm_path, python, python_dir, run_in_netns, Probe};
-use lcmtypes::transport::{Lcm, DEFAULT_URL};
+use bus_support::{lcm_gen_python, probe_lcm_path, python, python_dir, run_in_netns, test_url, Probe};
+use lcmtypes::transport::Lcm;
 
 #[test]
 fn rust_publishes_python_decodes() {
     if !run_in_netns("rust_publishes_python_decodes") {
         return;
     }
+    let url = test_url("rust_publishes_python_decodes");
     let dir = tempfile::tempdir().unwrap();
     lcm_gen_python(&[probe_lcm_path()], dir.path());
     let mut child = Command::new(python())
         .arg(python_dir().join("bus_peer.py"))
-        .args(["listen", DEFAULT_URL, "PROBE", "chairlift_test.probe_t", "3"])
+        .args(["listen", &url, "PROBE", "chairlift_test.probe_t", "3"])
         .env("PYTHONPATH", dir.path())
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     assert_eq!(lines.next().expect("Python listener died before it was ready").unwrap(), "ready");
-    let lcm = Lcm::new(DEFAULT_URL).unwrap();
+    let lcm = Lcm::new(&url).unwrap();
     let sent: Vec<Probe> = (1..4).map(Probe::sample).collect();
     // Publish a few rounds so the subscriber cannot miss its three.
     let deadline = Instant::now() + Duration::from_secs(10);
@@ -53,16 +54,17 @@ fn python_publishes_rust_decodes() {
     if !run_in_netns("python_publishes_rust_decodes") {
         return;
     }
+    let url = test_url("python_publishes_rust_decodes");
     let dir = tempfile::tempdir().unwrap();
     lcm_gen_python(&[probe_lcm_path()], dir.path());
-    let mut lcm = Lcm::new(DEFAULT_URL).unwrap();
+    let mut lcm = Lcm::new(&url).unwrap();
     let got = Arc::new(Mutex::new(Vec::new()));
     let g = Arc::clone(&got);
     lcm.subscribe::<Probe, _>("PROBE", move |_, m| g.lock().unwrap().push(m)).unwrap();
     let expected = Probe::sample(4);
     let mut child = Command::new(python())
         .arg(python_dir().join("bus_peer.py"))
-        .args(["publish", DEFAULT_URL, "PROBE", "chairlift_test.probe_t"])
+        .args(["publish", &url, "PROBE", "chairlift_test.probe_t"])
         .arg(expected.to_json().to_string())
         .args(["0.05", "100"])
         .env("PYTHONPATH", dir.path())
@@ -96,12 +98,13 @@ fn every_chairlift_type_rust_publishes_python_decodes_and_reencodes_identically(
     if !run_in_netns("every_chairlift_type_rust_publishes_python_decodes_and_reencodes_identically") {
         return;
     }
+    let url = test_url("every_chairlift_type_rust_publishes_python_decodes_and_reencodes_identically");
     let dir = tempfile::tempdir().unwrap();
     chairlift_python_bindings(dir.path());
     let n = lcmtypes::TYPES.len();
     let mut child = Command::new(python())
         .arg(python_dir().join("bus_peer.py"))
-        .args(["listen", DEFAULT_URL, "T_.*", "auto"])
+        .args(["listen", &url, "T_.*", "auto"])
         .arg(n.to_string())
         .env("PYTHONPATH", dir.path())
         .stdout(Stdio::piped())
@@ -109,7 +112,7 @@ fn every_chairlift_type_rust_publishes_python_decodes_and_reencodes_identically(
         .unwrap();
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     assert_eq!(lines.next().expect("Python listener died before it was ready").unwrap(), "ready");
-    let lcm = Lcm::new(DEFAULT_URL).unwrap();
+    let lcm = Lcm::new(&url).unwrap();
     // One filled message per type, each on its own channel T_<type>; published
     // once per round until the listener has seen one of each.
     let msgs: Vec<(String, Vec<u8>)> = lcmtypes::TYPES
@@ -147,9 +150,10 @@ fn python_publishes_joint_state_rust_decodes() {
     if !run_in_netns("python_publishes_joint_state_rust_decodes") {
         return;
     }
+    let url = test_url("python_publishes_joint_state_rust_decodes");
     let dir = tempfile::tempdir().unwrap();
     chairlift_python_bindings(dir.path());
-    let mut lcm = Lcm::new(DEFAULT_URL).unwrap();
+    let mut lcm = Lcm::new(&url).unwrap();
     let got = Arc::new(Mutex::new(Vec::new()));
     let g = Arc::clone(&got);
     lcm.subscribe::<lcmtypes::JointState, _>(lcmtypes::channels::JOINT_STATE_A, move |_, m| g.lock().unwrap().push(m))
@@ -162,7 +166,7 @@ fn python_publishes_joint_state_rust_decodes() {
     });
     let mut child = Command::new(python())
         .arg(python_dir().join("bus_peer.py"))
-        .args(["publish", DEFAULT_URL, lcmtypes::channels::JOINT_STATE_A, "chairlift.joint_state_t"])
+        .args(["publish", &url, lcmtypes::channels::JOINT_STATE_A, "chairlift.joint_state_t"])
         .arg(values.to_string())
         .args(["0.05", "100"])
         .env("PYTHONPATH", dir.path())

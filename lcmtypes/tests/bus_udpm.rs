@@ -5,7 +5,7 @@ mod bus_support;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use bus_support::{run_in_netns, Probe};
+use bus_support::{run_in_netns, test_url, Probe};
 use lcmtypes::transport::{Lcm, DEFAULT_URL};
 
 #[test]
@@ -13,6 +13,7 @@ fn udpm_round_trip_between_two_instances() {
     if !run_in_netns("udpm_round_trip_between_two_instances") {
         return;
     }
+    // The default URL here; every other udpm test has a port of its own.
     let sender = Lcm::new(DEFAULT_URL).unwrap();
     let mut receiver = Lcm::new(DEFAULT_URL).unwrap();
     let typed = Arc::new(Mutex::new(Vec::new()));
@@ -35,13 +36,12 @@ fn udpm_honours_lcm_default_url() {
     if !run_in_netns("udpm_honours_lcm_default_url") {
         return;
     }
-    // This process runs only this test (the netns re-run filters it), so setting
-    // the variable cannot race another test.
-    let url = "udpm://239.255.76.68:7668?ttl=0";
+    // Setting the variable is safe: no other test of this binary reads it.
+    let url = &test_url("udpm_honours_lcm_default_url");
     std::env::set_var("LCM_DEFAULT_URL", url);
     let mut receiver = Lcm::from_env().unwrap();
     assert_eq!(receiver.url(), url);
-    let other = Lcm::new(DEFAULT_URL).unwrap();
+    let other = Lcm::new(&test_url("udpm_honours_lcm_default_url: another port")).unwrap();
     let sender = Lcm::new(url).unwrap();
     let got = Arc::new(Mutex::new(Vec::new()));
     let g = Arc::clone(&got);

@@ -33,10 +33,10 @@ struct Args {
     #[arg(long, default_value = ".*")]
     channels: String,
     /// Stop recording after this many seconds (default: until SIGINT/SIGTERM).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Replay speed multiplier (2 = twice as fast).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     speed: f64,
     /// Print a machine-readable summary on stdout (logs go to stderr).
     #[arg(long)]
@@ -78,20 +78,28 @@ fn main() {
 fn run(args: &Args) -> Result<()> {
     install_signal_handlers()?;
     let policy = if args.allow_nonzero_ttl { UrlPolicy::AllowNonzeroTtl } else { UrlPolicy::LocalOnly };
-    let mut lcm = Lcm::from_url_or_env(args.url.as_deref(), policy).context("opening the LCM bus")?;
+    let open_bus = || Lcm::from_url_or_env(args.url.as_deref(), policy).context("opening the LCM bus");
     match (&args.replay, &args.out) {
-        (Some(input), _) => replay(args, &lcm, input),
-        (None, Some(out)) => record(args, &mut lcm, out),
+        (Some(input), _) => {
+            if !(args.speed.is_finite() && args.speed > 0.0) {
+                bail!("--speed {}: must be a positive number", args.speed);
+            }
+            let messages = record::read_recording(input).with_context(|| format!("reading {}", input.display()))?;
+            replay(args, &open_bus()?, input, &messages)
+        }
+        (None, Some(out)) => {
+            let duration = match args.duration {
+                Some(d) if !(d.is_finite() && d > 0.0) => bail!("--duration {d}: must be a positive number of seconds"),
+                Some(d) => Some(Duration::from_secs_f64(d)),
+                None => None,
+            };
+            record(args, &mut open_bus()?, out, duration)
+        }
         (None, None) => bail!("give an output file to record into, or --replay F.mcap"),
     }
 }
 
-fn record(args: &Args, lcm: &mut Lcm, out: &PathBuf) -> Result<()> {
-    let duration = match args.duration {
-        Some(d) if !(d.is_finite() && d > 0.0) => bail!("--duration {d}: must be a positive number of seconds"),
-        Some(d) => Some(Duration::from_secs_f64(d)),
-        None => None,
-    };
+fn record(args: &Args, lcm: &mut Lcm, out: &PathBuf, duration: Option<Duration>) -> Result<()> {
     let registry = lcmtypes::record::TypeRegistry::chairlift();
     let mut file = RecordingFile::create(out, registry).with_context(|| format!("creating {}", out.display()))?;
     eprintln!(
@@ -144,8 +152,7 @@ fn record_json(out: &std::path::Path, s: &RecordSummary, seconds: f64, interrupt
     })
 }
 
-fn replay(args: &Args, lcm: &Lcm, input: &PathBuf) -> Result<()> {
-    let messages = record::read_recording(input).with_context(|| format!("reading {}", input.display()))?;
+fn replay(args: &Args, lcm: &Lcm, input: &PathBuf, messages: &[record::ReplayMessage]) -> Result<()> {
     eprintln!(
         "chairlift-record: replaying {} messages from {} onto {} at speed {}",
         messages.len(),
@@ -153,7 +160,7 @@ fn replay(args: &Args, lcm: &Lcm, input: &PathBuf) -> Result<()> {
         lcm.url(),
         args.speed
     );
-    let summary = record::replay(&messages, &lcm.publisher(), args.speed, &STOP)
+    let summary = record::replay(messages, &lcm.publisher(), args.speed, &STOP)
         .with_context(|| format!("replaying {}", input.display()))?;
     eprintln!(
         "chairlift-record: published {} messages in {:.2} s{}",

@@ -187,3 +187,12 @@ pub fn lcm_gen_python(lcm_files: &[PathBuf], out: &Path) {
 pub fn probe_lcm_path() -> PathBuf {
     python_dir().join("probe_t.lcm")
 }
+
+/// A udpm URL (ttl=0) with a port of its own for the test `name`, so tests that
+/// run in parallel inside one namespace (`scripts/netns-run cargo test`) never
+/// hear each other.
+pub fn test_url(name: &str) -> String {
+    // FNV-1a: stable across runs and Rust versions.
+    let h = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x1000_0000_01b3));
+    format!("udpm://239.255.76.67:{}?ttl=0", 20_000 + h % 20_000)
+}
