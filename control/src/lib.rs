@@ -1,1 +1,8 @@
 //! UR10 kinematics, reachability, trajectory generation and the joint-setpoint stream.
+//!
+//! * [`kinematics`]: DH model, URDF chains, analytic and numeric IK.
+//! * [`cell`]: the two arms of the work cell (DESIGN.md §1): bases, TCP, world IK.
+#![allow(non_snake_case)]
+
+pub mod cell;
+pub mod kinematics;
