@@ -72,6 +72,25 @@ pub fn ik_tcp_world(arm: ArmId, X_WT: &Isometry3<f64>) -> IkResult {
     solve_ik(&UR10, &X_BF, &UR10_LIMITS)
 }
 
+/// The ready ("home") configuration every plan starts from: the TCP 0.55 m in front
+/// of the base at 0.75 m height, approach axis horizontal toward the chair, closing
+/// axis vertical; of the IK solutions the one with the elbow highest above the
+/// floor (elbow up, the arm folded over its base, clear of the chair).
+pub fn home(arm: ArmId) -> Joints {
+    let r = nalgebra::Matrix3::from_columns(&[Vector3::y(), Vector3::z(), Vector3::x()]);
+    let X_BT = Isometry3::from_parts(Translation3::new(0.55, 0.0, 0.75), UnitQuaternion::from_matrix(&r));
+    let X_WT = X_WB(arm) * X_BT;
+    let res = ik_tcp_world(arm, &X_WT);
+    let elbow_z = |q: &Joints| UR10.fk_frames(q)[1][(2, 3)];
+    let mut best = res.solutions[0];
+    for q in &res.solutions {
+        if elbow_z(q) > elbow_z(&best) + 1e-9 {
+            best = *q;
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,6 +102,19 @@ mod tests {
             let x = X_WB(arm);
             let to_origin = -x.translation.vector.normalize();
             assert!((x.rotation * Vector3::x() - to_origin).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn home_is_elbow_up_in_front_of_the_base() {
+        for arm in ArmId::BOTH {
+            let q = home(arm);
+            let elbow = UR10.fk_frames(&q)[1];
+            assert!(elbow[(2, 3)] > 0.6, "elbow up: {q:?}");
+            let t = fk_tcp_world(arm, &q);
+            // TCP toward the chair: closer to the origin than the base.
+            let v = t.translation.vector;
+            assert!((v.xy().norm() - (2f64.sqrt() - 0.55)).abs() < 1e-9 && (v.z - 0.75).abs() < 1e-9, "{t}");
         }
     }
 

@@ -2,7 +2,11 @@
 //!
 //! * [`kinematics`]: DH model, URDF chains, analytic and numeric IK.
 //! * [`cell`]: the two arms of the work cell (DESIGN.md §1): bases, TCP, world IK.
+//! * [`collision`]: whole-arm collision solids (parry) against chair, floor, other arm.
+//! * [`reach`]: dual-grasp reachability with a status per grasp and Q_reach.
 #![allow(non_snake_case)]
 
 pub mod cell;
+pub mod collision;
 pub mod kinematics;
+pub mod reach;

@@ -9,8 +9,12 @@
   is F_(i-1) = Tz(d_(i-1)) Tx(a_(i-1)) Rx(alpha_(i-1)) and the axis is z, so
   FK(q) = prod Rz(q_i) F_i, which is the DH model.
 
-  Gripper: palm box + two pad boxes (30 x 70 x 7.5 mm), open (136 mm between the
-  pads' inner faces). TCP = flange + 0.20 m along flange z with the flange's
+  Gripper: palm box + two finger boxes + two pad boxes, open (136 mm between the
+  pads' inner faces), with the same dimensions as the grasping crate's gripper
+  model (grasping/src/gripper.rs: palm face 75 mm behind the TCP, palm 70 x 170 mm,
+  pads 30 mm wide, 7.5 mm thick and 40 mm long along z = the paper's l, fingers
+  12 mm thick behind the pads), so a grasp it accepts as collision-free is not
+  rejected here for a bigger hand. TCP = flange + 0.20 m along flange z with the flange's
   orientation: TCP z = flange z = approach, TCP y = flange y = closing direction.
 
   Collision geometry: simple solids (cylinders, boxes) sized after the UR10's
@@ -44,13 +48,19 @@
   </link>
   <link name="flange"/>
   <link name="gripper_palm">
-    <collision><origin xyz="0 0 0.075" rpy="0 0 0"/><geometry><box size="0.075 0.15 0.15"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0625" rpy="0 0 0"/><geometry><box size="0.07 0.17 0.125"/></geometry></collision>
+  </link>
+  <link name="left_finger">
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.012 0.095"/></geometry></collision>
+  </link>
+  <link name="right_finger">
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.012 0.095"/></geometry></collision>
   </link>
   <link name="left_pad">
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.0075 0.07"/></geometry></collision>
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.0075 0.04"/></geometry></collision>
   </link>
   <link name="right_pad">
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.0075 0.07"/></geometry></collision>
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.03 0.0075 0.04"/></geometry></collision>
   </link>
   <link name="tcp"/>
 
@@ -100,6 +110,15 @@
   <joint name="right_pad_joint" type="fixed">
     <parent link="gripper_palm"/><child link="right_pad"/>
     <origin xyz="0 -0.07175 0.20" rpy="0 0 0"/>
+  </joint>
+  <!-- fingers behind the pads, from the palm face (z 0.125) to the pad tips (z 0.22) -->
+  <joint name="left_finger_joint" type="fixed">
+    <parent link="gripper_palm"/><child link="left_finger"/>
+    <origin xyz="0 0.0815 0.1725" rpy="0 0 0"/>
+  </joint>
+  <joint name="right_finger_joint" type="fixed">
+    <parent link="gripper_palm"/><child link="right_finger"/>
+    <origin xyz="0 -0.0815 0.1725" rpy="0 0 0"/>
   </joint>
   <joint name="tcp_joint" type="fixed">
     <parent link="flange"/><child link="tcp"/>

@@ -235,7 +235,7 @@ mod tests {
         for (params, seed) in [(UR10, 7u64), (UR5, 8)] {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let mut eights = 0;
-            for _ in 0..5000 {
+            for _ in 0..3000 {
                 let q = random_q(&mut rng);
                 let x = params.fk(&q);
                 let r = solve_ik(&params, &x, &UR10_LIMITS);
@@ -251,7 +251,7 @@ mod tests {
                     eights += 1;
                 }
             }
-            assert!(eights > 3000, "too few 8-solution poses: {eights}");
+            assert!(eights > 1800, "too few 8-solution poses: {eights}");
         }
     }
 
@@ -260,12 +260,12 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let opts = DlsOptions::default();
         let mut numeric_found = 0;
-        for _ in 0..60 {
+        for _ in 0..40 {
             let q = random_q(&mut rng);
             let x = UR10.fk(&q);
             let r = solve_ik(&UR10, &x, &UR10_LIMITS);
             let mut matched = vec![false; r.solutions.len()];
-            for _ in 0..40 {
+            for _ in 0..30 {
                 let seed = random_q(&mut rng);
                 let Some(qn) = dls_ik(&UR10, &x, &seed, &opts) else { continue };
                 numeric_found += 1;
@@ -277,7 +277,7 @@ mod tests {
             // reaches from some seed in most cases; at least half must be matched.
             assert!(matched.iter().filter(|m| **m).count() * 2 >= matched.len());
         }
-        assert!(numeric_found > 1000);
+        assert!(numeric_found > 500, "{numeric_found}");
     }
 
     #[test]

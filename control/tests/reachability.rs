@@ -1,0 +1,163 @@
+//! Reachability and whole-arm collision on a box-chair fixture and on every
+//! procedural chair kind of the geometry crate.
+
+use control::cell::ArmId;
+use control::collision::{ChairObstacle, Obstacle, Scene};
+use control::reach::{assess_dual, GraspStatus, ReachConfig};
+use geometry::chair::{Chair, ChairKind, PartShape};
+use geometry::TriMesh;
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// Closed box surface (12 triangles) centred at c.
+fn push_box(m: &mut TriMesh, c: Point3<f64>, h: Vector3<f64>) {
+    let base = m.vertices.len() as u32;
+    for i in 0..8 {
+        let s = |b: usize| if i & b != 0 { 1.0 } else { -1.0 };
+        m.vertices.push(Point3::new(c.x + s(1) * h.x, c.y + s(2) * h.y, c.z + s(4) * h.z));
+    }
+    let f = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    for q in f {
+        m.triangles.push([base + q[0], base + q[1], base + q[2]]);
+        m.triangles.push([base + q[0], base + q[2], base + q[3]]);
+    }
+}
+
+/// Box chair: 0.44 m square seat plate 0.03 thick at 0.45 m, four 0.04 m legs at
+/// the corners, backrest plate at -x up to 0.9 m.
+fn box_chair() -> TriMesh {
+    let mut m = TriMesh::default();
+    push_box(&mut m, Point3::new(0.0, 0.0, 0.435), Vector3::new(0.22, 0.22, 0.015));
+    for (x, y) in [(0.2, 0.2), (0.2, -0.2), (-0.2, 0.2), (-0.2, -0.2)] {
+        push_box(&mut m, Point3::new(x, y, 0.21), Vector3::new(0.02, 0.02, 0.21));
+    }
+    push_box(&mut m, Point3::new(-0.2, 0.0, 0.675), Vector3::new(0.015, 0.2, 0.225));
+    m
+}
+
+/// TCP at `p`, approaching along `approach` (horizontal), closing vertically.
+fn side_grasp(p: Point3<f64>, approach: Vector3<f64>) -> Isometry3<f64> {
+    let z = approach.normalize();
+    let y = Vector3::z();
+    let x = y.cross(&z);
+    let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+    Isometry3::from_parts(Translation3::from(p.coords), UnitQuaternion::from_rotation_matrix(&r))
+}
+
+fn scene_with(m: &TriMesh) -> Scene {
+    Scene::ur10_cell(Some(ChairObstacle::from_mesh(m).unwrap()))
+}
+
+#[test]
+fn box_chair_seat_edges_are_reachable_by_both_arms() {
+    let scene = scene_with(&box_chair());
+    let cfg = ReachConfig::default();
+    // Arm a grasps the front edge (+x), arm b the -y side edge, 3 cm deep.
+    let ga = side_grasp(Point3::new(0.19, 0.0, 0.435), -Vector3::x());
+    let gb = side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y());
+    let r = assess_dual(&scene, &[ga, gb], [None, None], &cfg);
+    assert!(r.reachable, "{:#?}", r.grasps);
+    assert_eq!(r.grasps[0].arm, ArmId::A);
+    assert_eq!(r.grasps[1].arm, ArmId::B);
+    let paths = r.paths.unwrap();
+    assert_eq!(paths[0].q.len(), cfg.approach_steps + 1);
+    // Q_reach from the definition: both 1.0 m... compute independently.
+    let d_a = (Point3::new(0.19, 0.0, 0.435) - Point3::new(1.0, 1.0, 0.0)).norm();
+    let d_b = (Point3::new(0.0, -0.19, 0.435) - Point3::new(-1.0, -1.0, 0.0)).norm();
+    let ang_a: f64 = Vector3::new(-0.81, -1.0, 0.0).angle(&-Vector3::<f64>::x());
+    let ang_b: f64 = Vector3::new(1.0, 0.81, 0.0).angle(&Vector3::<f64>::y());
+    let expect: f64 = 0.5 * (0.5 * (1.0 - d_a / 1.5) + 0.5 * (1.0 - ang_a / cfg.phi) + 0.5 * (1.0 - d_b / 1.5) + 0.5 * (1.0 - ang_b / cfg.phi));
+    assert!((r.q_reach - expect).abs() < 1e-12);
+    // The grasp's joint angles put the TCP on the grasp.
+    let q = r.grasps[0].q.unwrap();
+    let x = control::cell::fk_tcp_world(ArmId::A, &q);
+    assert!((x.translation.vector - ga.translation.vector).norm() < 1e-9);
+}
+
+#[test]
+fn statuses_name_the_obstacle() {
+    let scene = scene_with(&box_chair());
+    let cfg = ReachConfig::default();
+    let gb = side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y());
+    // Too deep: the palm face (7.5 cm behind the TCP) is inside the seat.
+    let deep = side_grasp(Point3::new(0.12, 0.0, 0.435), -Vector3::x());
+    let r = assess_dual(&scene, &[deep, gb], [None, None], &cfg);
+    assert!(!r.reachable);
+    match &r.grasps[0].status {
+        GraspStatus::Collision { with: Obstacle::Chair, link, .. } => assert!(link.contains("palm") || link.contains("finger"), "{link}"),
+        s => panic!("expected a chair collision, got {s:?}"),
+    }
+    assert_eq!(r.grasps[1].status, GraspStatus::Reachable);
+    // The seat centre from above is out of reach of both arms.
+    let top = Isometry3::from_parts(Translation3::new(0.0, 0.0, 1.2), UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
+    let r = assess_dual(&scene, &[top, gb], [None, None], &cfg);
+    assert!(matches!(r.grasps[0].status, GraspStatus::NoIk { .. }), "{:?}", r.grasps[0].status);
+    // Below the floor level: the lower pad hits the floor.
+    let low = side_grasp(Point3::new(0.5, 0.5, 0.03), Vector3::new(-1.0, -1.0, 0.0));
+    let r = assess_dual(&Scene::ur10_cell(None), &[low, gb], [None, None], &cfg);
+    match &r.grasps[0].status {
+        GraspStatus::Collision { with: Obstacle::Floor, .. } => {}
+        s => panic!("expected a floor collision, got {s:?}"),
+    }
+}
+
+#[test]
+fn two_grippers_at_the_same_place_collide_with_each_other() {
+    let scene = Scene::ur10_cell(None);
+    let cfg = ReachConfig::default();
+    // Facing each other 1 cm apart: the pads overlap.
+    let ga = side_grasp(Point3::new(0.005, 0.005, 0.45), Vector3::new(-1.0, -1.0, 0.0));
+    let gb = side_grasp(Point3::new(-0.005, -0.005, 0.45), Vector3::new(1.0, 1.0, 0.0));
+    let r = assess_dual(&scene, &[ga, gb], [None, None], &cfg);
+    assert!(!r.reachable);
+    for g in &r.grasps {
+        assert!(matches!(g.status, GraspStatus::Collision { with: Obstacle::OtherArm { .. }, .. }), "{:?}", g.status);
+    }
+    // Each alone (the other far away) is fine: the rejection was the other arm.
+    let gb_far = side_grasp(Point3::new(-0.4, -0.4, 0.45), Vector3::new(1.0, 1.0, 0.0));
+    assert!(assess_dual(&scene, &[ga, gb_far], [None, None], &cfg).reachable);
+}
+
+/// Seat-edge grasps of a procedural chair: 12 points around the seat's rim, 3 cm
+/// deep, approaching horizontally toward the seat centre, closing vertically.
+fn seat_rim_grasps(chair: &Chair) -> Vec<Isometry3<f64>> {
+    let seat = chair.parts.iter().find(|p| p.name == "seat").expect("every kind has a seat");
+    let c = seat.X_WP.translation.vector;
+    let mut out = Vec::new();
+    for k in 0..12 {
+        let a = k as f64 * std::f64::consts::TAU / 12.0;
+        let dir = Vector3::new(a.cos(), a.sin(), 0.0);
+        let reach = match seat.shape {
+            PartShape::Cuboid { half_extents } => {
+                let local = seat.X_WP.rotation.inverse() * dir;
+                (half_extents.x / local.x.abs().max(1e-9)).min(half_extents.y / local.y.abs().max(1e-9))
+            }
+            PartShape::Cylinder { radius, .. } => radius,
+        };
+        let p = Point3::from(c + dir * (reach - 0.03));
+        out.push(side_grasp(p, -dir));
+    }
+    out
+}
+
+#[test]
+fn every_procedural_chair_kind_has_a_dual_grasp_reachable_without_collision() {
+    let cfg = ReachConfig::default();
+    for kind in ChairKind::ALL {
+        let chair = Chair::generate(kind, 1);
+        let scene = scene_with(&chair.mesh());
+        let g = seat_rim_grasps(&chair);
+        let mut found = 0;
+        'search: for i in 0..g.len() {
+            for j in i + 1..g.len() {
+                if (g[i].translation.vector - g[j].translation.vector).norm() < 0.25 {
+                    continue;
+                }
+                if assess_dual(&scene, &[g[i], g[j]], [None, None], &cfg).reachable {
+                    found += 1;
+                    break 'search;
+                }
+            }
+        }
+        assert!(found > 0, "{}: no reachable dual grasp on the seat rim", kind.name());
+    }
+}
