@@ -17,6 +17,8 @@
 //!   publish is thread-safe), so a callback or another thread can publish while
 //!   this thread handles.
 //! * [`Lcm::fileno`] is the descriptor to poll for readability.
+//! * A udpm URL without `recv_buf_size` gets [`UDPM_RECV_BUF_SIZE`], so a depth
+//!   frame fits the socket buffer (see [`effective_url`]).
 //!
 //! liblcm's udpm provider publishes an `LCM_SELF_TEST` message on start; it is
 //! never delivered to subscriptions.
@@ -153,6 +155,22 @@ pub fn check_url(url: &str, policy: UrlPolicy) -> Result<(), BusError> {
     }
 }
 
+/// Receive buffer chairlift asks for on udpm (`recv_buf_size`) unless the URL
+/// sets one: a 640x480 depth frame is about 600 kB of back-to-back fragments,
+/// more than Linux's default socket buffer (208 kB) holds, so without this the
+/// frames are silently lost. The kernel caps it at `net.core.rmem_max`.
+pub const UDPM_RECV_BUF_SIZE: usize = 8 * 1024 * 1024;
+
+/// The URL handed to liblcm: a udpm URL without `recv_buf_size` gets
+/// [`UDPM_RECV_BUF_SIZE`]; any other URL is used as it is.
+pub fn effective_url(url: &str) -> String {
+    if !url.starts_with("udpm://") || url.contains("recv_buf_size=") {
+        return url.to_string();
+    }
+    let sep = if url.contains('?') { '&' } else { '?' };
+    format!("{url}{sep}recv_buf_size={UDPM_RECV_BUF_SIZE}")
+}
+
 /// One received message as liblcm delivers it.
 #[derive(Debug, Clone, Copy)]
 pub struct RawMessage<'a> {
@@ -269,7 +287,8 @@ impl Lcm {
 
     pub fn with_policy(url: &str, policy: UrlPolicy) -> Result<Self, BusError> {
         check_url(url, policy)?;
-        let c_url = CString::new(url).map_err(|_| BusError::BadUrl {
+        let effective = effective_url(url);
+        let c_url = CString::new(effective.as_str()).map_err(|_| BusError::BadUrl {
             url: url.to_string(),
             problem: "contains a NUL byte".into(),
         })?;
@@ -475,6 +494,15 @@ mod tests {
         assert_eq!(resolve_url(None, Some("udpm://1.2.3.4:5?ttl=0")), "udpm://1.2.3.4:5?ttl=0");
         assert_eq!(resolve_url(Some(""), Some("")), DEFAULT_URL);
         assert_eq!(resolve_url(None, None), DEFAULT_URL);
+    }
+
+    #[test]
+    fn udpm_gets_a_large_receive_buffer_unless_the_url_sets_one() {
+        assert_eq!(effective_url(DEFAULT_URL), format!("{DEFAULT_URL}&recv_buf_size={UDPM_RECV_BUF_SIZE}"));
+        let own = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=100000";
+        assert_eq!(effective_url(own), own);
+        assert_eq!(effective_url("udpm://239.255.76.67:7667"), format!("udpm://239.255.76.67:7667?recv_buf_size={UDPM_RECV_BUF_SIZE}"));
+        assert_eq!(effective_url("memq://"), "memq://");
     }
 
     #[test]

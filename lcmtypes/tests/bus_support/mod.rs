@@ -131,6 +131,9 @@ pub fn python_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python")
 }
 
+/// How long a bus test re-run inside the namespace may take before it is killed.
+pub const NETNS_TEST_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(120);
+
 /// Runs the body of a UDP-multicast test only inside `scripts/netns-run`.
 ///
 /// Inside the namespace (`CHAIRLIFT_NETNS=1`) returns true: run the test body.
@@ -143,17 +146,44 @@ pub fn run_in_netns(test_name: &str) -> bool {
     }
     let exe = std::env::current_exe().expect("path of the test binary");
     let script = repo_root().join("scripts/netns-run");
-    let out = Command::new(&script)
+    let mut child = Command::new(&script)
         .arg(&exe)
         .args([test_name, "--exact", "--nocapture", "--test-threads=1"])
-        .output()
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .unwrap_or_else(|e| panic!("cannot run {}: {e}", script.display()));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let drain = |r: Option<Box<dyn std::io::Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            if let Some(mut r) = r {
+                let _ = r.read_to_end(&mut buf);
+            }
+            String::from_utf8_lossy(&buf).into_owned()
+        })
+    };
+    let out_t = drain(child.stdout.take().map(|r| Box::new(r) as _));
+    let err_t = drain(child.stderr.take().map(|r| Box::new(r) as _));
+    // A safety net: a bus test that hangs fails instead of blocking the suite.
+    let deadline = std::time::Instant::now() + NETNS_TEST_TIMEOUT;
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break Some(status);
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let (stdout, stderr) = (out_t.join().unwrap(), err_t.join().unwrap());
+    let Some(status) = status else {
+        panic!("{test_name} inside scripts/netns-run did not finish in {NETNS_TEST_TIMEOUT:?}; killed\n--- stdout\n{stdout}\n--- stderr\n{stderr}");
+    };
     assert!(
-        out.status.success() && stdout.contains("1 passed"),
-        "{test_name} inside scripts/netns-run failed ({}):\n--- stdout\n{stdout}\n--- stderr\n{stderr}",
-        out.status
+        status.success() && stdout.contains("1 passed"),
+        "{test_name} inside scripts/netns-run failed ({status}):\n--- stdout\n{stdout}\n--- stderr\n{stderr}"
     );
     eprint!("{stderr}");
     false
