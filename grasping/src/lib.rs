@@ -4,3 +4,4 @@
 pub mod analysis;
 pub mod gripper;
 pub mod hypothesis;
+pub mod synthesis;

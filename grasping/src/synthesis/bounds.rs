@@ -1,0 +1,140 @@
+//! Upper bounds on a pair's `v1`, cheap enough to compute for every pair.
+//!
+//! `W_L1 = conv(W_a ∪ W_b)` lives in R^3 (force) × R^3 (torque/r). For a convex
+//! body K in a product space, vol6(K) = ∫ over its force projection of the
+//! volume of each torque fibre, and each fibre lies inside the torque
+//! projection, so
+//!
+//! ```text
+//! v1 <= vol3(conv(forces of a ∪ b)) * vol3(conv(torques of a ∪ b))      (level 1, two 3-D hulls)
+//!    <= vol3(ball of radius sqrt(1 + mu^2)) * vol3(bbox(torques of a ∪ b))  (level 0, a few flops)
+//! ```
+//!
+//! since every pyramid edge force has length sqrt(1 + mu^2) and a hull lies in
+//! its bounding box (the union's box is the box of the two per-hypothesis boxes).
+//! Both bounds are valid for every pair, so pruning with them never changes the result.
+
+use nalgebra::{Point3, Vector3};
+
+use crate::analysis::{grasp_wrenches, ContactModel, Wrench};
+use crate::hypothesis::GraspHypothesis;
+
+/// What the bounds need from one hypothesis (its 16 wrenches, split).
+#[derive(Debug, Clone)]
+pub struct HypothesisWrenches {
+    pub wrenches: Vec<Wrench>,
+    pub forces: Vec<Vector3<f64>>,
+    pub torques: Vec<Vector3<f64>>,
+    pub torque_lo: Vector3<f64>,
+    pub torque_hi: Vector3<f64>,
+}
+
+impl HypothesisWrenches {
+    pub fn new(h: &GraspHypothesis, model: &ContactModel) -> Self {
+        let wrenches = grasp_wrenches(&h.contacts, model);
+        let forces: Vec<Vector3<f64>> = wrenches.iter().map(|w| Vector3::new(w[0], w[1], w[2])).collect();
+        let torques: Vec<Vector3<f64>> = wrenches.iter().map(|w| Vector3::new(w[3], w[4], w[5])).collect();
+        let torque_lo = torques.iter().fold(Vector3::repeat(f64::INFINITY), |a, t| a.inf(t));
+        let torque_hi = torques.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |a, t| a.sup(t));
+        HypothesisWrenches { wrenches, forces, torques, torque_lo, torque_hi }
+    }
+}
+
+/// Volume of the ball containing every pyramid edge force.
+pub fn force_ball_volume(mu: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * (1.0 + mu * mu).powf(1.5)
+}
+
+/// Level-0 bound on v1 of the pair (a, b).
+pub fn v1_bound_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: f64) -> f64 {
+    let lo = a.torque_lo.inf(&b.torque_lo);
+    let hi = a.torque_hi.sup(&b.torque_hi);
+    let e = hi - lo;
+    force_ball * e.x * e.y * e.z
+}
+
+/// Level-1 bound on v1 of the pair (a, b).
+pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
+    let f = hull_volume_3d(a.forces.iter().chain(b.forces.iter()));
+    if f == 0.0 {
+        return 0.0;
+    }
+    f * hull_volume_3d(a.torques.iter().chain(b.torques.iter()))
+}
+
+/// Volume of the 3-D convex hull of the points (0 for a flat set).
+pub fn hull_volume_3d<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> f64 {
+    let n = points.clone().count();
+    if n < 4 {
+        return 0.0;
+    }
+    let centroid: Vector3<f64> = points.clone().sum::<Vector3<f64>>() / n as f64;
+    let builder = match qhull::Qh::builder().qhull_args(["Qt"]) {
+        Ok(b) => b.compute(true),
+        Err(_) => return 0.0,
+    };
+    let Ok(qh) = builder.build_from_iter(points.map(|p| [p.x, p.y, p.z])) else {
+        return 0.0; // flat or degenerate
+    };
+    let c = Point3::from(centroid);
+    let mut vol = 0.0;
+    for facet in qh.facets() {
+        let Some(vs) = facet.vertices() else { continue };
+        let p: Vec<Point3<f64>> = vs.iter().filter_map(|v| v.point().map(|q| Point3::new(q[0], q[1], q[2]))).collect();
+        if p.len() >= 3 {
+            vol += ((p[0] - c).cross(&(p[1] - c))).dot(&(p[2] - c)).abs() / 6.0;
+        }
+    }
+    vol
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{wrench_hull_metrics, Contact};
+    use nalgebra::{Isometry3, Point3};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn unit_cube_volume() {
+        let pts: Vec<Vector3<f64>> = (0..8).map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
+        assert!((hull_volume_3d(pts.iter()) - 1.0).abs() < 1e-12);
+    }
+
+    fn random_hyp(rng: &mut ChaCha8Rng) -> GraspHypothesis {
+        let c = Point3::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(0.2..0.9));
+        let n = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
+        let w = rng.random_range(0.01..0.06);
+        let tilt = Vector3::new(rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05));
+        GraspHypothesis {
+            X_WG: Isometry3::translation(c.x, c.y, c.z),
+            contacts: [Contact { p: c + n * w, n: (n + tilt).normalize() }, Contact { p: c - n * w, n: (-n + tilt).normalize() }],
+            closed_y: [w, w],
+            sample: 0,
+        }
+    }
+
+    /// The bounds are upper bounds of the true v1 and ordered level1 <= level0.
+    #[test]
+    fn bounds_dominate_the_true_volume() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let model = ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.45), r: 0.6 };
+        let ball = force_ball_volume(model.mu);
+        let mut positive = 0;
+        for _ in 0..40 {
+            let a = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
+            let b = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
+            let w: Vec<_> = a.wrenches.iter().chain(b.wrenches.iter()).cloned().collect();
+            let v1 = wrench_hull_metrics(&w).volume;
+            let l1 = v1_bound_hulls(&a, &b);
+            let l0 = v1_bound_box(&a, &b, ball);
+            assert!(v1 <= l1 * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level1 {l1}");
+            assert!(l1 <= l0 * (1.0 + 1e-9) + 1e-15, "level1 {l1} > level0 {l0}");
+            if v1 > 0.0 {
+                positive += 1;
+            }
+        }
+        assert!(positive > 20);
+    }
+}

@@ -1,0 +1,369 @@
+//! Exact best-first search over all pairs, and the exhaustive reference.
+//!
+//! Greedy NMS looks at pairs in descending Q (ties: smaller (i, j) first) and
+//! keeps a pair unless it is similar to a kept one; the decision for a pair
+//! depends only on the pairs before it. So it suffices to produce the valid
+//! pairs in exactly that order and stop once M are kept.
+//!
+//! [`synthesize`] produces that order lazily: every pair enters with its cheap
+//! level-0 upper bound on Q (all pairs, sorted once); when a bound reaches the
+//! top it is refined to the level-1 bound, and a level-1 bound at the top is
+//! replaced by the pair's exact Q (gripper-gripper collision, 6-D hull, force
+//! closure; invalid pairs vanish). An exact Q at the top is at least every
+//! remaining bound (bounds sort before exact values at equal Q), hence at least
+//! every remaining true Q: it is the next pair of the exhaustive order. Work is
+//! done in batches popped from the top and evaluated with rayon; evaluating a
+//! few more pairs than strictly needed never changes the order.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
+
+use super::bounds::{force_ball_volume, v1_bound_box, v1_bound_hulls, HypothesisWrenches};
+use super::nms::dual_similar;
+use super::{ArmGrasp, DualGrasp, SynthesisParams};
+use crate::analysis::{wrench_hull_metrics, ContactModel};
+use crate::gripper::GripperParams;
+use crate::hypothesis::collision::grippers_collide;
+use crate::hypothesis::GraspHypothesis;
+
+/// What the synthesis did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SynthesisStats {
+    /// Hypotheses given / with TCP z >= min_z.
+    pub hypotheses: usize,
+    pub hypotheses_above_min_z: usize,
+    /// Candidate pairs among the hypotheses above min_z.
+    pub pairs_total: usize,
+    /// Pairs whose level-1 (two 3-D hulls) bound was computed.
+    pub pairs_bounded: usize,
+    /// Pairs evaluated exactly (gripper-gripper check, then the 6-D hull).
+    pub pairs_evaluated: usize,
+    /// Of those, grippers intersecting each other.
+    pub pairs_colliding: usize,
+    /// Of those, collision-free and in force closure.
+    pub force_closure_pairs: usize,
+    /// Valid pairs seen in Q order and suppressed by NMS before the M-th was kept.
+    pub suppressed: usize,
+    pub kept: usize,
+}
+
+struct Prepared<'a> {
+    hyps: Vec<&'a GraspHypothesis>,
+    wrenches: Vec<HypothesisWrenches>,
+}
+
+fn prepare<'a>(hyps: &'a [GraspHypothesis], model: &ContactModel, params: &SynthesisParams) -> Prepared<'a> {
+    let hyps: Vec<&GraspHypothesis> = hyps.iter().filter(|h| h.X_WG.translation.z >= params.min_z).collect();
+    let wrenches = hyps.par_iter().map(|h| HypothesisWrenches::new(h, model)).collect();
+    Prepared { hyps, wrenches }
+}
+
+fn dist_term(p: &Prepared, i: usize, j: usize, params: &SynthesisParams, d_bbox: f64) -> f64 {
+    let d = (p.hyps[i].X_WG.translation.vector - p.hyps[j].X_WG.translation.vector).norm();
+    params.w_dist * d / d_bbox
+}
+
+/// Exact evaluation of pair (i, j).
+enum Exact {
+    Colliding,
+    NoClosure,
+    Valid { q: f64, v1: f64, epsilon: f64 },
+}
+
+fn evaluate_exact(p: &Prepared, i: usize, j: usize, gripper: &GripperParams, params: &SynthesisParams, d_bbox: f64) -> Exact {
+    let (a, b) = (p.hyps[i], p.hyps[j]);
+    if grippers_collide(gripper, &a.X_WG, a.closed_y, &b.X_WG, b.closed_y) {
+        return Exact::Colliding;
+    }
+    let w: Vec<_> = p.wrenches[i].wrenches.iter().chain(p.wrenches[j].wrenches.iter()).cloned().collect();
+    let m = wrench_hull_metrics(&w);
+    if !m.origin_inside {
+        return Exact::NoClosure;
+    }
+    let q = params.w_v1 * m.volume + dist_term(p, i, j, params, d_bbox);
+    Exact::Valid { q, v1: m.volume, epsilon: m.epsilon }
+}
+
+fn dual(p: &Prepared, i: usize, j: usize, q: f64, v1: f64, epsilon: f64) -> DualGrasp {
+    let arm = |h: &GraspHypothesis| ArmGrasp { X_WG: h.X_WG, contacts: h.contacts, closed_y: h.closed_y };
+    DualGrasp { q, v1, epsilon, arms: [arm(p.hyps[i]), arm(p.hyps[j])] }
+}
+
+/// Greedy NMS over valid pairs already in (Q desc, (i, j) asc) order.
+struct Suppressor<'p> {
+    params: &'p SynthesisParams,
+    kept: Vec<DualGrasp>,
+    suppressed: usize,
+}
+
+impl Suppressor<'_> {
+    /// Returns true when M are kept.
+    fn offer(&mut self, g: DualGrasp) -> bool {
+        let a = [&g.arms[0].X_WG, &g.arms[1].X_WG];
+        if self.kept.iter().any(|k| dual_similar(a, [&k.arms[0].X_WG, &k.arms[1].X_WG], &self.params.nms)) {
+            self.suppressed += 1;
+        } else {
+            self.kept.push(g);
+        }
+        self.kept.len() >= self.params.max_grasps
+    }
+}
+
+/// Reference: evaluate every pair, sort, suppress. O(N^2) hulls.
+pub fn synthesize_exhaustive(
+    hyps: &[GraspHypothesis],
+    model: &ContactModel,
+    gripper: &GripperParams,
+    params: &SynthesisParams,
+    d_bbox: f64,
+) -> (Vec<DualGrasp>, SynthesisStats) {
+    let p = prepare(hyps, model, params);
+    let n = p.hyps.len();
+    let pairs: Vec<(u32, u32)> = (0..n as u32).flat_map(|i| (i + 1..n as u32).map(move |j| (i, j))).collect();
+    let results: Vec<(u32, u32, Exact)> =
+        pairs.par_iter().map(|&(i, j)| (i, j, evaluate_exact(&p, i as usize, j as usize, gripper, params, d_bbox))).collect();
+    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: pairs.len(), pairs_evaluated: pairs.len(), ..Default::default() };
+    let mut valid: Vec<(f64, u32, u32, f64, f64)> = Vec::new();
+    for (i, j, e) in results {
+        match e {
+            Exact::Colliding => stats.pairs_colliding += 1,
+            Exact::NoClosure => {}
+            Exact::Valid { q, v1, epsilon } => valid.push((q, i, j, v1, epsilon)),
+        }
+    }
+    stats.force_closure_pairs = valid.len();
+    valid.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+    let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
+    for (q, i, j, v1, eps) in valid {
+        if nms.offer(dual(&p, i as usize, j as usize, q, v1, eps)) {
+            break;
+        }
+    }
+    stats.suppressed = nms.suppressed;
+    stats.kept = nms.kept.len();
+    (nms.kept, stats)
+}
+
+enum Refined {
+    Bound(Item),
+    Valid(Item),
+    Colliding,
+    NoClosure,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Level {
+    // order matters: at equal value a bound ranks above an exact Q
+    Exact = 0,
+    Hulls = 1,
+    Box = 2,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    value: f64,
+    level: Level,
+    i: u32,
+    j: u32,
+    v1: f64,
+    epsilon: f64,
+}
+
+impl PartialEq for Item {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    /// Max-heap order: larger value first; then bounds before exact; then smaller (i, j).
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.value
+            .total_cmp(&o.value)
+            .then(self.level.cmp(&o.level))
+            .then((o.i, o.j).cmp(&(self.i, self.j)))
+    }
+}
+
+/// Pruned best-first synthesis; same result as [`synthesize_exhaustive`].
+/// `progress(kept)` is called whenever a pair is kept.
+pub fn synthesize(
+    hyps: &[GraspHypothesis],
+    model: &ContactModel,
+    gripper: &GripperParams,
+    params: &SynthesisParams,
+    d_bbox: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> (Vec<DualGrasp>, SynthesisStats) {
+    let p = prepare(hyps, model, params);
+    let n = p.hyps.len();
+    let ball = force_ball_volume(model.mu);
+    let mut stream: Vec<Item> = (0..n as u32)
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let p = &p;
+            (i + 1..n as u32).map(move |j| {
+                let (iu, ju) = (i as usize, j as usize);
+                let value = params.w_v1 * v1_bound_box(&p.wrenches[iu], &p.wrenches[ju], ball) + dist_term(p, iu, ju, params, d_bbox);
+                Item { value, level: Level::Box, i, j, v1: 0.0, epsilon: 0.0 }
+            })
+        })
+        .collect();
+    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: stream.len(), ..Default::default() };
+    stream.par_sort_unstable_by(|a, b| b.cmp(a));
+    let mut next = 0usize; // stream[next..] not yet in the heap, in descending order
+    let mut heap: BinaryHeap<Item> = BinaryHeap::new();
+    let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
+    let batch_size = 32 * rayon::current_num_threads().max(1);
+    'search: loop {
+        // pop the top item from the union of the sorted stream and the heap
+        let pop = |heap: &mut BinaryHeap<Item>, next: &mut usize| -> Option<Item> {
+            match (stream.get(*next), heap.peek()) {
+                (Some(s), Some(h)) if s > h => {
+                    *next += 1;
+                    Some(*s)
+                }
+                (_, Some(_)) => heap.pop(),
+                (Some(s), None) => {
+                    *next += 1;
+                    Some(*s)
+                }
+                (None, None) => None,
+            }
+        };
+        let mut batch = Vec::with_capacity(batch_size);
+        while batch.len() < batch_size {
+            match pop(&mut heap, &mut next) {
+                None => break,
+                Some(item) if item.level == Level::Exact => {
+                    if !batch.is_empty() {
+                        heap.push(item); // bounds popped before it must be refined first
+                        break;
+                    }
+                    progress(nms.kept.len());
+                    if nms.offer(dual(&p, item.i as usize, item.j as usize, item.value, item.v1, item.epsilon)) {
+                        break 'search;
+                    }
+                }
+                Some(item) => batch.push(item),
+            }
+        }
+        if batch.is_empty() {
+            if stream.get(next).is_none() && heap.is_empty() {
+                break;
+            }
+            continue;
+        }
+        let refined: Vec<Refined> = batch
+            .par_iter()
+            .map(|it| {
+                let (i, j) = (it.i as usize, it.j as usize);
+                match it.level {
+                    Level::Box => {
+                        let value = params.w_v1 * v1_bound_hulls(&p.wrenches[i], &p.wrenches[j]) + dist_term(&p, i, j, params, d_bbox);
+                        Refined::Bound(Item { value, level: Level::Hulls, ..*it })
+                    }
+                    _ => match evaluate_exact(&p, i, j, gripper, params, d_bbox) {
+                        Exact::Valid { q, v1, epsilon } => Refined::Valid(Item { value: q, level: Level::Exact, v1, epsilon, ..*it }),
+                        Exact::Colliding => Refined::Colliding,
+                        Exact::NoClosure => Refined::NoClosure,
+                    },
+                }
+            })
+            .collect();
+        for r in refined {
+            match r {
+                Refined::Bound(item) => {
+                    stats.pairs_bounded += 1;
+                    heap.push(item);
+                }
+                Refined::Valid(item) => {
+                    stats.pairs_evaluated += 1;
+                    stats.force_closure_pairs += 1;
+                    heap.push(item);
+                }
+                Refined::Colliding => {
+                    stats.pairs_evaluated += 1;
+                    stats.pairs_colliding += 1;
+                }
+                Refined::NoClosure => stats.pairs_evaluated += 1,
+            }
+        }
+    }
+    stats.suppressed = nms.suppressed;
+    stats.kept = nms.kept.len();
+    (nms.kept, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Contact;
+    use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Random pinch grasps on the surface of a 0.6 m cube-ish object, some below 0.2 m,
+    /// some exact duplicates.
+    fn random_hyps(n: usize, seed: u64) -> Vec<GraspHypothesis> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut out: Vec<GraspHypothesis> = Vec::new();
+        for k in 0..n {
+            if k > 0 && k % 7 == 0 {
+                let dup = out[rng.random_range(0..out.len())].clone();
+                out.push(dup);
+                continue;
+            }
+            let c = Point3::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(0.1..0.9));
+            let y = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
+            let t = y.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+            let z = t;
+            let x = y.cross(&z);
+            let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+            let w = rng.random_range(0.01..0.06);
+            let tilt = x * rng.random_range(-0.05..0.05);
+            out.push(GraspHypothesis {
+                X_WG: Isometry3::from_parts(Translation3::from(c.coords), UnitQuaternion::from_rotation_matrix(&r)),
+                contacts: [Contact { p: c + y * w, n: (y + tilt).normalize() }, Contact { p: c - y * w, n: (-y + tilt).normalize() }],
+                closed_y: [w, w],
+                sample: k,
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn pruned_search_equals_exhaustive() {
+        let model = ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.5), r: 0.7 };
+        let g = GripperParams::robotiq_2f140();
+        for (seed, m) in [(1u64, 5usize), (2, 400)] {
+            let hyps = random_hyps(36, seed);
+            let params = SynthesisParams { max_grasps: m, ..Default::default() };
+            let (a, sa) = synthesize_exhaustive(&hyps, &model, &g, &params, 1.2);
+            let (b, sb) = synthesize(&hyps, &model, &g, &params, 1.2, &|_| {});
+            assert!(!a.is_empty());
+            assert_eq!(a, b, "seed {seed} M {m}");
+            assert_eq!(sa.kept, sb.kept);
+            assert!(sb.pairs_evaluated <= sa.pairs_evaluated);
+            for d in &b {
+                assert!(d.arms.iter().all(|arm| arm.X_WG.translation.z >= 0.2));
+                assert!(d.epsilon > 0.0 && d.v1 > 0.0);
+            }
+            for (k, x) in b.iter().enumerate() {
+                for y in &b[..k] {
+                    assert!(!dual_similar([&x.arms[0].X_WG, &x.arms[1].X_WG], [&y.arms[0].X_WG, &y.arms[1].X_WG], &params.nms));
+                }
+            }
+            if m == 5 {
+                assert!(sb.pairs_evaluated < sa.pairs_evaluated, "pruning must skip pairs: {sb:?}");
+            }
+        }
+    }
+}
