@@ -183,7 +183,7 @@ impl TriMesh {
             faces: self
                 .triangles
                 .iter()
-                .map(|t| [t[0] as i64, t[1] as i64, t[2] as i64])
+                .map(|t| t.iter().map(|&i| i as i64).collect())
                 .collect(),
         };
         validate::validate_and_clean(raw, name, options)

@@ -11,7 +11,8 @@ pub(super) fn read(path: &Path, name: &str) -> Result<RawMesh, MeshError> {
     // Check the file can be opened first, so that "missing file" is an I/O error.
     std::fs::metadata(path).map_err(|source| MeshError::Io { name: name.into(), source })?;
     let options = tobj::LoadOptions {
-        triangulate: true,
+        // Polygons are kept whole so that duplicates are recognised before fanning.
+        triangulate: false,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
@@ -31,9 +32,19 @@ pub(super) fn read(path: &Path, name: &str) -> Result<RawMesh, MeshError> {
                 .chunks_exact(3)
                 .map(|c| Point3::new(c[0], c[1], c[2])),
         );
-        raw.faces.extend(m.mesh.indices.chunks_exact(3).map(|c| {
-            [c[0] as i64 + offset, c[1] as i64 + offset, c[2] as i64 + offset]
-        }));
+        let idx = &m.mesh.indices;
+        if m.mesh.face_arities.is_empty() {
+            // All triangles.
+            raw.faces.extend(idx.chunks_exact(3).map(|c| c.iter().map(|&i| i as i64 + offset).collect()));
+        } else {
+            let mut at = 0usize;
+            for &arity in &m.mesh.face_arities {
+                let arity = arity as usize;
+                let end = (at + arity).min(idx.len());
+                raw.faces.push(idx[at..end].iter().map(|&i| i as i64 + offset).collect());
+                at = end;
+            }
+        }
     }
     Ok(raw)
 }

@@ -33,9 +33,7 @@ pub(super) fn read(path: &Path, name: &str) -> Result<RawMesh, MeshError> {
             if list.len() < 3 {
                 return Err(parse(format!("face {i} has {} vertices (need 3 or more)", list.len())));
             }
-            for k in 1..list.len() - 1 {
-                raw.faces.push([list[0], list[k], list[k + 1]]);
-            }
+            raw.faces.push(list);
         }
     }
     Ok(raw)

@@ -26,7 +26,7 @@ pub(super) fn read(path: &Path, name: &str) -> Result<RawMesh, MeshError> {
         faces: mesh
             .faces
             .iter()
-            .map(|t| t.vertices.map(|i| i as i64))
+            .map(|t| t.vertices.iter().map(|&i| i as i64).collect())
             .collect(),
     })
 }

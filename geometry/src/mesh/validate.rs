@@ -6,7 +6,9 @@
 //! 3. face indices out of range (negative ones included);
 //! 4. weld duplicate vertices (positions equal within 1e-9 of the bounding-box
 //!    diagonal), then drop faces listed more than once, whatever their winding
-//!    (the set of three indices decides);
+//!    (the set of corner indices decides; polygons are compared before they are
+//!    fanned into triangles, so a quad listed twice in opposite orders is caught
+//!    even though its two fans would use different diagonals);
 //! 5. degenerate faces (a repeated vertex or zero area): a few are common in real
 //!    models and are dropped; if more than [`LoadOptions::max_degenerate_fraction`]
 //!    of the faces are degenerate the mesh is broken and rejected;
@@ -18,12 +20,13 @@ use nalgebra::Point3;
 use std::collections::HashMap;
 use std::collections::HashSet;
 
-/// A mesh as a reader produced it, before any check: indices are i64 so that
+/// A mesh as a reader produced it, before any check: polygons (3 or more
+/// corners, fanned into triangles after cleaning), indices as i64 so that
 /// negative or huge indices survive until they are reported.
 #[derive(Debug, Clone, Default)]
 pub struct RawMesh {
     pub vertices: Vec<Point3<f64>>,
-    pub faces: Vec<[i64; 3]>,
+    pub faces: Vec<Vec<i64>>,
 }
 
 /// What validation may do.
@@ -84,8 +87,8 @@ pub fn validate_and_clean(
     check_not_empty(&raw, name)?;
     check_finite(&raw, name)?;
     check_indices(&raw, name)?;
-    let (vertices, faces) = weld_vertices(&raw, &mut report);
-    let faces = drop_duplicate_faces(faces, &mut report);
+    let (vertices, polygons) = weld_vertices(&raw, &mut report);
+    let faces = drop_duplicate_faces(polygons, &mut report);
     let faces = drop_degenerate_faces(&vertices, faces, name, options, &mut report)?;
     let mesh = compact_vertices(vertices, faces, &mut report);
     if options.check_chair_size {
@@ -114,6 +117,13 @@ fn check_finite(raw: &RawMesh, name: &str) -> Result<(), MeshError> {
 fn check_indices(raw: &RawMesh, name: &str) -> Result<(), MeshError> {
     let n = raw.vertices.len() as i64;
     for (face, f) in raw.faces.iter().enumerate() {
+        if f.len() < 3 {
+            return Err(MeshError::Parse {
+                name: name.into(),
+                format: "mesh",
+                message: format!("face {face} has {} corners (need 3 or more)", f.len()),
+            });
+        }
         if let Some(&index) = f.iter().find(|&&i| i < 0 || i >= n) {
             return Err(MeshError::IndexOutOfRange {
                 name: name.into(),
@@ -128,7 +138,7 @@ fn check_indices(raw: &RawMesh, name: &str) -> Result<(), MeshError> {
 
 /// Welds vertices whose positions agree after quantisation to 1e-9 of the
 /// bounding-box diagonal (exact duplicates in practice, e.g. STL soups).
-fn weld_vertices(raw: &RawMesh, report: &mut CleanReport) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+fn weld_vertices(raw: &RawMesh, report: &mut CleanReport) -> (Vec<Point3<f64>>, Vec<Vec<u32>>) {
     let (lo, hi) = aabb_of(&raw.vertices);
     let diag = (hi - lo).norm();
     let q = if diag > 0.0 { diag * 1e-9 } else { 1.0 };
@@ -153,26 +163,43 @@ fn weld_vertices(raw: &RawMesh, report: &mut CleanReport) -> (Vec<Point3<f64>>, 
     let faces = raw
         .faces
         .iter()
-        .map(|f| [remap[f[0] as usize], remap[f[1] as usize], remap[f[2] as usize]])
+        .map(|f| f.iter().map(|&i| remap[i as usize]).collect())
         .collect();
     (vertices, faces)
 }
 
 /// Keeps the first of faces with the same set of vertices (both windings count
-/// as the same face: orientation is decided from geometry later).
-fn drop_duplicate_faces(faces: Vec<[u32; 3]>, report: &mut CleanReport) -> Vec<[u32; 3]> {
-    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(faces.len());
-    let n = faces.len();
-    let kept: Vec<[u32; 3]> = faces
+/// as the same face: orientation is decided from geometry later), then fans the
+/// polygons into triangles and drops triangles repeated across polygons.
+fn drop_duplicate_faces(polygons: Vec<Vec<u32>>, report: &mut CleanReport) -> Vec<[u32; 3]> {
+    let n = polygons.len();
+    let mut seen_poly: HashSet<Vec<u32>> = HashSet::with_capacity(n);
+    let mut dropped = 0;
+    let mut triangles = Vec::with_capacity(n);
+    for f in polygons {
+        let mut key = f.clone();
+        key.sort_unstable();
+        key.dedup();
+        // Faces with repeated corners are left for the degenerate check.
+        if key.len() == f.len() && !seen_poly.insert(key) {
+            dropped += 1;
+            continue;
+        }
+        for k in 1..f.len() - 1 {
+            triangles.push([f[0], f[k], f[k + 1]]);
+        }
+    }
+    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(triangles.len());
+    let before = triangles.len();
+    let kept: Vec<[u32; 3]> = triangles
         .into_iter()
-        .filter(|f| {
-            let mut k = *f;
+        .filter(|t| {
+            let mut k = *t;
             k.sort_unstable();
-            // Faces with repeated indices are left for the degenerate check.
             k[0] == k[1] || k[1] == k[2] || seen.insert(k)
         })
         .collect();
-    report.duplicate_faces = n - kept.len();
+    report.duplicate_faces = dropped + before - kept.len();
     kept
 }
 
