@@ -2,9 +2,9 @@
 //! around the sitter) whose top edge is itself arched, built from thin cuboid
 //! segments — the shape the paper's single-template method failed on.
 //!
-//! Ranges: four-leg base as dining; arc radius 0.28-0.60 m (smaller = more bent),
+//! Ranges: four-leg base as dining; arc radius 0.26-0.45 m (smaller = more bent),
 //! 15-21 segments 15-25 mm thick; band from 0.10-0.20 m above the seat to an edge
-//! height rising to the middle (arch rise 0.04-0.15 m), top 0.78-1.05 m; tilt 0-10°.
+//! height rising to the middle (arch rise 0.06-0.16 m), top 0.78-1.05 m; tilt 0-10°.
 
 use super::builder::{frame_z_along, tilt_about_y, Builder};
 use super::four_legs::{draw_seat_and_legs, FourLegParams};
@@ -13,12 +13,12 @@ use nalgebra::{Point3, Vector3};
 pub(crate) fn build(b: &mut Builder) {
     let p = FourLegParams::draw(b);
     let legs = draw_seat_and_legs(b, &p);
-    let radius = b.u(0.28, 0.60);
+    let radius = b.u(0.26, 0.45);
     let n = b.int(15, 21);
     let thick = b.u(0.015, 0.025);
     let band_lo = p.seat_h + b.u(0.10, 0.20);
     let overall = b.u(0.78, 1.05);
-    let rise = b.u(0.04, 0.15).min(overall - band_lo - 0.1);
+    let rise = b.u(0.06, 0.16).min(overall - band_lo - 0.1);
     let tilt = b.deg(0.0, 10.0);
     let top_mid = p.seat_h + (overall - p.seat_h) / tilt.cos();
     let top_edge = top_mid - rise;
