@@ -274,7 +274,7 @@ fn chairlift_types_avoid_boolean_arrays() {
     for s in &schema.structs {
         for m in &s.members {
             let is_bool = m.ty == codegen::TypeRef::Primitive(codegen::Primitive::Boolean);
-            assert!(!(is_bool && !m.dims.is_empty()), "{}.{} is a boolean array", s.full_name(), m.name);
+            assert!(!is_bool || m.dims.is_empty(), "{}.{} is a boolean array", s.full_name(), m.name);
         }
     }
 }

@@ -332,14 +332,14 @@ fn emit_struct(ctx: &Ctx, s: &StructDef, source: &str, out: &mut String) -> Resu
         s.members.iter().zip(&fields).map(|(m, f)| format!("{f}: {}", ctx.default_expr(m, 0))).collect();
     let _ = writeln!(
         out,
-        "impl Default for {rname} {{\n    fn default() -> Self {{\n        Self {{ {} }}\n    }}\n}}\n",
+        "#[allow(clippy::all)]\nimpl Default for {rname} {{\n    fn default() -> Self {{\n        Self {{ {} }}\n    }}\n}}\n",
         defaults.join(", ")
     );
 
     // Message.
     let _ = writeln!(
         out,
-        "impl crate::Message for {rname} {{\n    \
+        "#[allow(clippy::all)]\nimpl crate::Message for {rname} {{\n    \
          const FINGERPRINT: u64 = {fp:#018x};\n    \
          const NAME: &'static str = {full:?};\n    \
          /// # Panics\n    \
