@@ -94,7 +94,6 @@ fn real_chairs_leg_normals_point_away_from_leg_axis() {
     let Some(dir) = chairs_dir() else { return };
     for f in ["ikea_ivar_0668.obj", "aws_ChairA_01.obj", "ikea_agne_0010.obj", "paper_dining_chair.ply"] {
         let m = TriMesh::load(dir.join(f)).unwrap();
-        let (lo, hi) = m.aabb();
                 let s = sample_surface_with(&m, &SampleOptions::new(20000, 2));
         let ns = s.cloud.normals.as_ref().unwrap();
         let slab = |z: f64| z > 0.01 && z < 0.05;

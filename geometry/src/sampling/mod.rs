@@ -23,8 +23,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+/// Called with (points kept so far, points wanted) while sampling runs.
+pub type Progress = std::sync::Arc<dyn Fn(usize, usize) + Send + Sync>;
+
 /// Options of [`sample_surface_with`].
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct SampleOptions {
     pub count: usize,
     pub seed: u64,
@@ -32,11 +35,26 @@ pub struct SampleOptions {
     pub drop_buried: bool,
     /// Ray directions per point over the whole sphere (about half for each side).
     pub rays: usize,
+    /// Progress callback (e.g. an indicatif bar in a binary), called every few
+    /// thousand points.
+    pub progress: Option<Progress>,
+}
+
+impl std::fmt::Debug for SampleOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SampleOptions")
+            .field("count", &self.count)
+            .field("seed", &self.seed)
+            .field("drop_buried", &self.drop_buried)
+            .field("rays", &self.rays)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
 }
 
 impl SampleOptions {
     pub fn new(count: usize, seed: u64) -> SampleOptions {
-        SampleOptions { count, seed, drop_buried: true, rays: 64 }
+        SampleOptions { count, seed, drop_buried: true, rays: 64, progress: None }
     }
 }
 
@@ -97,10 +115,18 @@ pub fn sample_surface_with(mesh: &TriMesh, opts: &SampleOptions) -> SurfaceSampl
                 (t, p, drawn)
             })
             .collect();
-        let oriented: Vec<_> = candidates
-            .par_iter()
-            .map(|&(t, p, k)| oracle.orient(p, t, opts.seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ k))
-            .collect();
+        let mut oriented = Vec::with_capacity(candidates.len());
+        for chunk in candidates.chunks(4096) {
+            oriented.par_extend(
+                chunk
+                    .par_iter()
+                    .map(|&(t, p, k)| oracle.orient(p, t, opts.seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ k)),
+            );
+            if let Some(progress) = &opts.progress {
+                let kept = out.cloud.points.len() + oriented.len();
+                progress(kept.min(opts.count), opts.count);
+            }
+        }
         let last = round == 7;
         for (&(t, p, _), o) in candidates.iter().zip(&oriented) {
             if out.cloud.points.len() == opts.count {
@@ -118,6 +144,9 @@ pub fn sample_surface_with(mesh: &TriMesh, opts: &SampleOptions) -> SurfaceSampl
                 out.agree_with_winding += 1;
             }
         }
+    }
+    if let Some(progress) = &opts.progress {
+        progress(out.cloud.points.len(), opts.count);
     }
     out
 }
