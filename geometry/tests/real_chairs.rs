@@ -93,8 +93,9 @@ fn crossings(bvh: &parry3d_f64::shape::TriMesh, q: nalgebra::Point3<f64>, d: Vec
 fn real_chairs_leg_normals_point_away_from_leg_axis() {
     let Some(dir) = chairs_dir() else { return };
     for f in ["ikea_ivar_0668.obj", "aws_ChairA_01.obj", "ikea_agne_0010.obj", "paper_dining_chair.ply"] {
-        let m = TriMesh::load(dir.join(f)).unwrap();
-                let s = sample_surface_with(&m, &SampleOptions::new(20000, 2));
+        // Winding scrambled on purpose: orientation must come from geometry.
+        let m = scramble_winding(TriMesh::load(dir.join(f)).unwrap(), 12);
+        let s = sample_surface_with(&m, &SampleOptions::new(8000, 2));
         let ns = s.cloud.normals.as_ref().unwrap();
         let slab = |z: f64| z > 0.01 && z < 0.05;
         // Group the slab's points into legs: greedy clustering in x-y (legs are
