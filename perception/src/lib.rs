@@ -1,1 +1,2 @@
 //! Depth-camera point-cloud segmentation and non-rigid registration (CPD).
+pub mod registration;
