@@ -10,7 +10,9 @@ use lcmtypes::Message;
 
 const T: Duration = Duration::from_secs(2);
 
-fn collector<M: Send + 'static>() -> (Arc<Mutex<Vec<M>>>, impl FnMut(&str, M) + Send + 'static) {
+type Store<M> = Arc<Mutex<Vec<M>>>;
+
+fn collector<M: Send + 'static>() -> (Store<M>, impl FnMut(&str, M) + Send + 'static) {
     let store = Arc::new(Mutex::new(Vec::new()));
     let s = Arc::clone(&store);
     (store, move |_ch: &str, m| s.lock().unwrap().push(m))

@@ -2,7 +2,7 @@
 //!
 //!   chairlift-record F.mcap [--duration S] [--channels REGEX] [--json]
 //!   chairlift-record --replay F.mcap [--speed X] [--json]
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -99,7 +99,7 @@ fn run(args: &Args) -> Result<()> {
     }
 }
 
-fn record(args: &Args, lcm: &mut Lcm, out: &PathBuf, duration: Option<Duration>) -> Result<()> {
+fn record(args: &Args, lcm: &mut Lcm, out: &Path, duration: Option<Duration>) -> Result<()> {
     let registry = lcmtypes::record::TypeRegistry::chairlift();
     let mut file = RecordingFile::create(out, registry).with_context(|| format!("creating {}", out.display()))?;
     eprintln!(
@@ -135,7 +135,7 @@ fn record(args: &Args, lcm: &mut Lcm, out: &PathBuf, duration: Option<Duration>)
     Ok(())
 }
 
-fn record_json(out: &std::path::Path, s: &RecordSummary, seconds: f64, interrupted: bool) -> serde_json::Value {
+fn record_json(out: &Path, s: &RecordSummary, seconds: f64, interrupted: bool) -> serde_json::Value {
     serde_json::json!({
         "file": out.display().to_string(),
         "messages": s.messages,
@@ -152,7 +152,7 @@ fn record_json(out: &std::path::Path, s: &RecordSummary, seconds: f64, interrupt
     })
 }
 
-fn replay(args: &Args, lcm: &Lcm, input: &PathBuf, messages: &[record::ReplayMessage]) -> Result<()> {
+fn replay(args: &Args, lcm: &Lcm, input: &Path, messages: &[record::ReplayMessage]) -> Result<()> {
     eprintln!(
         "chairlift-record: replaying {} messages from {} onto {} at speed {}",
         messages.len(),
