@@ -1,6 +1,7 @@
 //! Non-rigid registration of a template chair onto an observed cloud
 //! (DESIGN.md section 3, step 10).
 //!
+//! - [`command`]: the `register` subcommand (plain `x y z` in and out).
 //! - [`cpd`]: non-rigid Coherent Point Drift, the EM loop, parameters, result.
 //! - [`estep`]: the streamed, parallel, vectorised E-step.
 //! - [`kernel`]: the Gaussian kernel G and its low-rank (dominant eigenpairs)
@@ -10,6 +11,7 @@
 //! - [`visibility`]: which template points face a camera (register only those).
 //! - [`xyz`]: plain `x y z` text clouds, as other CPD programs read and write.
 
+pub mod command;
 pub mod cpd;
 pub mod estep;
 pub mod kernel;

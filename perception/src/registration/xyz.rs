@@ -11,8 +11,8 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum XyzError {
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
     #[error("{path} line {line}: {problem}")]
     Parse { path: PathBuf, line: usize, problem: String },
     #[error("{path}: no points")]
@@ -47,13 +47,13 @@ pub fn parse_xyz(text: &str, path: &Path) -> Result<Vec<Point3<f64>>, XyzError> 
 }
 
 pub fn read_xyz(path: &Path) -> Result<Vec<Point3<f64>>, XyzError> {
-    let text = std::fs::read_to_string(path).map_err(|source| XyzError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|err| XyzError::Io { path: path.to_path_buf(), err })?;
     parse_xyz(&text, path)
 }
 
 /// Write atomically: `path.tmp.<pid>` then rename.
 pub fn write_xyz(path: &Path, points: &[Point3<f64>]) -> Result<(), XyzError> {
-    let io = |source| XyzError::Io { path: path.to_path_buf(), source };
+    let io = |err| XyzError::Io { path: path.to_path_buf(), err };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(format!(".tmp.{}", std::process::id()));
     let tmp = PathBuf::from(tmp);
