@@ -4,9 +4,13 @@
 //! * [`cell`]: the two arms of the work cell (DESIGN.md §1): bases, TCP, world IK.
 //! * [`collision`]: whole-arm collision solids (parry) against chair, floor, other arm.
 //! * [`reach`]: dual-grasp reachability with a status per grasp and Q_reach.
+//! * [`plan`]: dual-arm approach / close / lift trajectories for the stream core
+//!   (crate `stream-core`, `no_std`, the embedded interpolator).
 #![allow(non_snake_case)]
 
+pub mod bench;
 pub mod cell;
 pub mod collision;
 pub mod kinematics;
+pub mod plan;
 pub mod reach;

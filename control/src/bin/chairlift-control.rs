@@ -4,7 +4,10 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use control::cell::{ik_tcp_world, ArmId};
+use control::collision::{ChairObstacle, Scene};
 use control::kinematics::UR10_LIMITS;
+use control::plan::{plan_dual, PlanConfig, PlanError};
+use control::reach::DualGrasp;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
 #[derive(Parser)]
@@ -28,6 +31,56 @@ enum Cmd {
         #[arg(long)]
         all_wraps: bool,
         /// Machine-readable result on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan approach, close and synchronised lift for a dual grasp (offline):
+    /// segments, durations, peak joint speeds. Exit code 2 when the grasp cannot be
+    /// planned (the JSON still says why).
+    Plan {
+        /// Dual grasp JSON (DESIGN.md §6), or detect / show-db output (see --index).
+        #[arg(long)]
+        grasp: std::path::PathBuf,
+        /// Which grasp of a "grasps" list.
+        #[arg(long, default_value_t = 0)]
+        index: usize,
+        /// Chair at the origin to check collisions against, KIND:SEED.
+        #[arg(long, conflicts_with = "mesh")]
+        chair: Option<String>,
+        /// Chair mesh (OBJ/STL/PLY, world frame) to check collisions against.
+        #[arg(long)]
+        mesh: Option<std::path::PathBuf>,
+        /// Joint acceleration limit (rad/s²).
+        #[arg(long, default_value_t = 1.4)]
+        accel: f64,
+        /// Fraction of the UR10 joint speed limits to use.
+        #[arg(long, default_value_t = 1.0)]
+        speed_scale: f64,
+        /// Setpoint rate (Hz).
+        #[arg(long, default_value_t = 500.0)]
+        rate: f64,
+        /// Pre-grasp distance back along the TCP's -z (m).
+        #[arg(long, default_value_t = 0.15)]
+        pregrasp: f64,
+        /// Lift height (m, world +z).
+        #[arg(long, default_value_t = 0.3)]
+        lift: f64,
+        /// Time for the grippers to close (s).
+        #[arg(long, default_value_t = 1.0)]
+        close_time: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Benchmarks: IK per pose, full dual-arm plan. Prints a table (or JSON).
+    Bench {
+        /// Random poses for the IK benchmark.
+        #[arg(long, default_value_t = 100_000)]
+        poses: usize,
+        /// Repetitions of the full plan.
+        #[arg(long, default_value_t = 20)]
+        plans: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
         #[arg(long)]
         json: bool,
     },
@@ -68,16 +121,108 @@ fn cmd_ik(arm: &str, pose: &[f64], all_wraps: bool, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn run() -> Result<()> {
+fn load_chair(chair: Option<&str>, mesh: Option<&std::path::Path>) -> Result<Option<ChairObstacle>> {
+    let m = if let Some(spec) = chair {
+        let s: geometry::chair::ChairSpec = spec.parse().with_context(|| format!("--chair {spec:?}"))?;
+        Some(s.generate().mesh())
+    } else if let Some(path) = mesh {
+        Some(geometry::TriMesh::load(path).with_context(|| format!("--mesh {}", path.display()))?)
+    } else {
+        None
+    };
+    m.map(|m| ChairObstacle::from_mesh(&m).context("chair")).transpose()
+}
+
+fn cmd_plan(a: PlanArgs) -> Result<i32> {
+    let text = std::fs::read_to_string(&a.grasp).with_context(|| format!("--grasp {}", a.grasp.display()))?;
+    let dual = DualGrasp::from_json_str(&text, a.index, &a.grasp.display().to_string())?;
+    let chair = load_chair(a.chair.as_deref(), a.mesh.as_deref())?;
+    let scene = Scene::ur10_cell(chair);
+    let mut cfg = PlanConfig { acceleration: a.accel, speed_scale: a.speed_scale, rate_hz: a.rate, close_seconds: a.close_time, ..PlanConfig::default() };
+    cfg.reach.pregrasp_distance = a.pregrasp;
+    cfg.lift = nalgebra::Vector3::new(0.0, 0.0, a.lift);
+    let named = [dual.arms[0].arm, dual.arms[1].arm];
+    let t0 = std::time::Instant::now();
+    let res = plan_dual(&scene, &dual.poses(), named, &cfg);
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    match res {
+        Ok(plan) => {
+            let t = &plan.trajectory;
+            if a.json {
+                let out = serde_json::json!({
+                    "planned": true,
+                    "reachable": plan.reach.reachable,
+                    "q_reach": plan.reach.q_reach,
+                    "grasps": plan.reach.grasps,
+                    "segments": plan.segments,
+                    "duration": t.duration(),
+                    "setpoints": t.total_ticks() + 1,
+                    "rate_hz": cfg.rate_hz,
+                    "joint_order": "arm a joints 1-6, then arm b joints 1-6",
+                    "home": {"a": plan.home[0], "b": plan.home[1]},
+                    "goal": t.goal().map(|g| g.to_vec()),
+                    "plan_ms": ms,
+                });
+                println!("{}", serde_json::to_string(&out)?);
+            } else {
+                println!("dual grasp planned in {ms:.1} ms: Q_reach {:.3}, {:.2} s at {} Hz ({} setpoints)", plan.reach.q_reach, t.duration(), cfg.rate_hz, t.total_ticks() + 1);
+                println!("{:<18} {:>8} {:>9} {:>6}  peak |qd| (rad/s) a1..a6 b1..b6", "segment", "start s", "duration", "knots");
+                for s in &plan.segments {
+                    let peaks: Vec<String> = s.peak_joint_speed.iter().map(|v| format!("{v:.2}")).collect();
+                    println!("{:<18} {:>8.3} {:>9.3} {:>6}  {}  ({:.0}% of limit)", s.name, s.start, s.duration, s.knots, peaks.join(" "), 100.0 * s.peak_speed_fraction);
+                }
+            }
+            Ok(0)
+        }
+        Err(e) => {
+            if a.json {
+                let reach = match &e {
+                    PlanError::Unreachable(r) => serde_json::to_value(&**r)?,
+                    _ => serde_json::Value::Null,
+                };
+                let out = serde_json::json!({"planned": false, "reason": e.to_string(), "reach": reach, "plan_ms": ms});
+                println!("{}", serde_json::to_string(&out)?);
+            }
+            eprintln!("chairlift-control: no plan: {e}");
+            if let PlanError::BadParameter(_) = e {
+                return Ok(1);
+            }
+            Ok(2)
+        }
+    }
+}
+
+struct PlanArgs {
+    grasp: std::path::PathBuf,
+    index: usize,
+    chair: Option<String>,
+    mesh: Option<std::path::PathBuf>,
+    accel: f64,
+    speed_scale: f64,
+    rate: f64,
+    pregrasp: f64,
+    lift: f64,
+    close_time: f64,
+    json: bool,
+}
+
+fn run() -> Result<i32> {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Ik { arm, pose, all_wraps, json } => cmd_ik(&arm, &pose, all_wraps, json),
+        Cmd::Ik { arm, pose, all_wraps, json } => cmd_ik(&arm, &pose, all_wraps, json).map(|_| 0),
+        Cmd::Plan { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json } => {
+            cmd_plan(PlanArgs { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json })
+        }
+        Cmd::Bench { poses, plans, seed, json } => control::bench::run_bench(poses, plans, seed, json).map(|_| 0),
     }
 }
 
 fn main() {
-    if let Err(e) = run() {
-        eprintln!("chairlift-control: error: {e:#}");
-        std::process::exit(1);
+    match run() {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("chairlift-control: error: {e:#}");
+            std::process::exit(1);
+        }
     }
 }

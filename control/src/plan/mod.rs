@@ -1,0 +1,10 @@
+//! Dual-arm approach, grasp and lift plans (DESIGN.md §3 step 14).
+//!
+//! * [`dual_plan`]: from a dual grasp to a time-parameterised 12-joint trajectory
+//!   (arm a joints 0-5, arm b joints 6-11) of four segments — move to pre-grasp,
+//!   straight-line approach, close (hold + gripper event), synchronised lift —
+//!   ready for the stream core.
+
+pub mod dual_plan;
+
+pub use dual_plan::{plan_dual, DualPlan, DualTrajectory, PlanConfig, PlanError, SegmentInfo};

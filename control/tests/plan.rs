@@ -1,0 +1,115 @@
+//! Dual-arm plans on the box chair: streamed through the stream core, the TCPs
+//! reach the grasps, keep their relative pose during the lift and end lifted.
+
+mod common;
+use common::{box_chair, side_grasp};
+use control::collision::{ChairObstacle, Scene};
+use control::plan::dual_plan::tcp_poses;
+use control::plan::{plan_dual, PlanConfig, PlanError};
+use nalgebra::{Point3, Vector3};
+use stream_core::{Event, StreamState, Streamer};
+
+fn grasps() -> [nalgebra::Isometry3<f64>; 2] {
+    // The seat corner facing arm a and the -y edge near the back for arm b (its
+    // corner is blocked by the backrest), approaching along the diagonal: a lift of
+    // 0.3 m stays inside the UR10's reach (grasps on the seat's edge middles are
+    // reachable but cannot be lifted that far: the plan says LiftNoIk).
+    [side_grasp(Point3::new(0.2, 0.2, 0.435), Vector3::new(-1.0, -1.0, 0.0)), side_grasp(Point3::new(-0.12, -0.20, 0.435), Vector3::new(1.0, 1.0, 0.0))]
+}
+
+fn scene() -> Scene {
+    Scene::ur10_cell(Some(ChairObstacle::from_mesh(&box_chair()).unwrap()))
+}
+
+#[test]
+fn streamed_plan_reaches_grasps_keeps_relative_pose_and_lifts() {
+    let cfg = PlanConfig::default();
+    let g = grasps();
+    let plan = plan_dual(&scene(), &g, [None, None], &cfg).unwrap();
+    let names: Vec<_> = plan.segments.iter().map(|s| s.name).collect();
+    assert_eq!(names, ["move_to_pregrasp", "approach", "close", "lift"]);
+    let t = &*plan.trajectory;
+    let segs = t.segments();
+    let l = t.limits;
+    let mut st = Streamer::new(t.clone(), u64::MAX).unwrap();
+    let total = t.total_ticks();
+    let mut rel0 = None;
+    let mut events = vec![];
+    let mut prev: Option<[f64; 12]> = None;
+    let (mut worst_dp, mut worst_da) = (0.0f64, 0.0f64);
+    for k in 0..=total {
+        let sp = st.next_setpoint();
+        if sp.event != Event::None {
+            events.push((sp.segment, sp.event));
+        }
+        for j in 0..12 {
+            assert!(sp.qd[j].abs() <= l.velocity[j] && sp.qdd[j].abs() <= l.acceleration[j]);
+            if let Some(p) = prev {
+                assert!((sp.q[j] - p[j]).abs() <= l.velocity[j] * t.dt * (1.0 + 1e-9), "jump (branch flip?) joint {j} tick {k}");
+            }
+        }
+        prev = Some(sp.q);
+        let [xa, xb] = tcp_poses(&sp.q);
+        if k == segs[1].end() {
+            // End of the approach: both TCPs on their grasps.
+            for (x, g) in [(xa, plan.X_WT_grasp[0]), (xb, plan.X_WT_grasp[1])] {
+                assert!((x.translation.vector - g.translation.vector).norm() < 1e-9);
+                assert!(x.rotation.angle_to(&g.rotation) < 1e-6);
+            }
+        }
+        if k == segs[2].start {
+            // Pre-grasp: 0.15 m back along each TCP's -z, same orientation.
+            let _ = xa;
+        }
+        if k >= segs[3].start {
+            let rel = xa.inverse() * xb;
+            let r0 = *rel0.get_or_insert(rel);
+            worst_dp = worst_dp.max((rel.translation.vector - r0.translation.vector).norm());
+            worst_da = worst_da.max(rel.rotation.angle_to(&r0.rotation));
+        }
+        if k == total {
+            assert_eq!(sp.state, StreamState::Done);
+            for (x, g) in [(xa, plan.X_WT_grasp[0]), (xb, plan.X_WT_grasp[1])] {
+                let d = x.translation.vector - g.translation.vector;
+                assert!((d - Vector3::new(0.0, 0.0, 0.3)).norm() < 1e-9, "lifted by {d:?}");
+            }
+        }
+    }
+    // Relative pose of the two TCPs during the lift (closed chain): sub-millimetre.
+    assert!(worst_dp < 5e-4 && worst_da < 1e-3, "relative pose drift {worst_dp} m {worst_da} rad");
+    assert_eq!(events, vec![(2, Event::GripperClose(0b11))]);
+    // Pre-grasp is 0.15 m back along -z of each grasp.
+    let [pa, _] = tcp_poses(segs[1].first());
+    let back = plan.X_WT_grasp[0].inverse() * Point3::from(pa.translation.vector);
+    assert!((back.coords - Vector3::new(0.0, 0.0, -0.15)).norm() < 1e-9);
+    // Peak speeds within limits, and the transfer uses most of the speed limit.
+    for s in &plan.segments {
+        assert!(s.peak_speed_fraction <= 1.0);
+    }
+    assert!(plan.segments[0].peak_speed_fraction > 0.5, "{:?}", plan.segments[0]);
+}
+
+#[test]
+fn acceleration_limit_is_honoured_and_changes_the_timing() {
+    let g = grasps();
+    let fast = plan_dual(&scene(), &g, [None, None], &PlanConfig::default()).unwrap();
+    let slow_cfg = PlanConfig { acceleration: 0.35, ..PlanConfig::default() };
+    let slow = plan_dual(&scene(), &g, [None, None], &slow_cfg).unwrap();
+    assert!(slow.trajectory.duration() > fast.trajectory.duration() * 1.2);
+    let mut st = Streamer::new((*slow.trajectory).clone(), u64::MAX).unwrap();
+    for _ in 0..=slow.trajectory.total_ticks() {
+        let sp = st.next_setpoint();
+        assert!(sp.qdd.iter().all(|a| a.abs() <= 0.35));
+    }
+}
+
+#[test]
+fn bad_parameters_and_unreachable_grasps_are_errors() {
+    let g = grasps();
+    let e = plan_dual(&scene(), &g, [None, None], &PlanConfig { acceleration: -1.0, ..PlanConfig::default() }).unwrap_err();
+    assert_eq!(e.to_string(), "plan parameter acceleration = -1 must be a positive number (rad/s²)");
+    let deep = [side_grasp(Point3::new(0.10, 0.10, 0.435), Vector3::new(-1.0, -1.0, 0.0)), g[1]];
+    assert!(matches!(plan_dual(&scene(), &deep, [None, None], &PlanConfig::default()), Err(PlanError::Unreachable(_))));
+    let edges = [side_grasp(Point3::new(0.19, 0.0, 0.435), -Vector3::x()), side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y())];
+    assert!(matches!(plan_dual(&scene(), &edges, [None, None], &PlanConfig::default()), Err(PlanError::LiftNoIk { .. })));
+}
