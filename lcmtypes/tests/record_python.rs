@@ -97,3 +97,32 @@ fn nested_schemas_carry_their_nested_types() {
     let hb = reg.get(lcmtypes::Heartbeat::FINGERPRINT).unwrap();
     assert_eq!(hb.schema, lcmtypes::Heartbeat::LCM_SOURCE, "no nesting, just its own text");
 }
+
+#[test]
+fn compressed_recordings_read_back_in_rust_and_python() {
+    use lcmtypes::record::{read_recording, Compression};
+    let dir = tempfile::tempdir().unwrap();
+    let gen = dir.path().join("py");
+    lcm_gen_python(&[probe_lcm_path()], &gen);
+    let mut sizes = Vec::new();
+    for compression in [Compression::None, Compression::Zstd, Compression::Lz4] {
+        let path = dir.path().join(format!("{compression:?}.mcap"));
+        let registry = TypeRegistry::new().with(TypeInfo::of::<Probe>(PROBE_LCM));
+        let mut f = RecordingFile::create_with(&path, registry, compression).unwrap();
+        let probes: Vec<Probe> = (0..200).map(Probe::sample).collect();
+        for (i, p) in probes.iter().enumerate() {
+            f.recorder().record("PROBE", &p.encode(), 1_700_000_000_000_000 + i as i64).unwrap();
+        }
+        f.finish().unwrap();
+        sizes.push(std::fs::metadata(&path).unwrap().len());
+        let back: Vec<Probe> = read_recording(&path).unwrap().iter().map(|m| Probe::decode(&m.data).unwrap()).collect();
+        assert_eq!(back, probes, "{compression:?} in Rust");
+        let out = Command::new(python()).arg(python_dir().join("mcap_read.py")).arg(&path).env("PYTHONPATH", &gen).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{compression:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let decoded: Vec<serde_json::Value> =
+            stdout.lines().map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()).filter(|v| v.get("message").is_some()).map(|v| v["message"].clone()).collect();
+        assert_eq!(decoded, probes.iter().map(Probe::to_json).collect::<Vec<_>>(), "{compression:?} in Python");
+    }
+    assert!(sizes[1] < sizes[0] && sizes[2] < sizes[0], "compressed files are smaller: {sizes:?}");
+}

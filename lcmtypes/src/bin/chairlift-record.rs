@@ -35,6 +35,9 @@ struct Args {
     /// Stop recording after this many seconds (default: until SIGINT/SIGTERM).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     duration: Option<f64>,
+    /// Chunk compression of the recording: none, zstd or lz4.
+    #[arg(long, default_value = "zstd")]
+    compression: record::Compression,
     /// Replay speed multiplier (2 = twice as fast).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     speed: f64,
@@ -101,12 +104,13 @@ fn run(args: &Args) -> Result<()> {
 
 fn record(args: &Args, lcm: &mut Lcm, out: &Path, duration: Option<Duration>) -> Result<()> {
     let registry = lcmtypes::record::TypeRegistry::chairlift();
-    let mut file = RecordingFile::create(out, registry).with_context(|| format!("creating {}", out.display()))?;
+    let mut file = RecordingFile::create_with(out, registry, args.compression).with_context(|| format!("creating {}", out.display()))?;
     eprintln!(
-        "chairlift-record: recording {:?} on {} into {}{}",
+        "chairlift-record: recording {:?} on {} into {} ({:?} compression){}",
         args.channels,
         lcm.url(),
         out.display(),
+        args.compression,
         duration.map_or(" until SIGINT/SIGTERM".to_string(), |d| format!(" for {:.1} s", d.as_secs_f64()))
     );
     let start = Instant::now();

@@ -15,7 +15,7 @@ mod recorder;
 mod registry;
 mod replay;
 
-pub use recorder::{record_until, ChannelSummary, Recorder, RecordingFile, RecordSummary};
+pub use recorder::{record_until, ChannelSummary, Compression, Recorder, RecordingFile, RecordSummary};
 pub use registry::{TypeInfo, TypeRegistry};
 pub use replay::{read_recording, replay, ReplayMessage, ReplaySummary};
 

@@ -12,6 +12,38 @@ use mcap::records::MessageHeader;
 use super::{fingerprint_of, RecordError, TypeRegistry, LCM_ENCODING, META_FINGERPRINT, META_TYPE};
 use crate::transport::Lcm;
 
+/// Chunk compression of a recording (PyPI's mcap reads all three).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compression {
+    #[default]
+    None,
+    /// Zstandard: depth frames shrink several times at modest CPU cost.
+    Zstd,
+    Lz4,
+}
+
+impl Compression {
+    fn to_mcap(self) -> Option<mcap::Compression> {
+        match self {
+            Compression::None => None,
+            Compression::Zstd => Some(mcap::Compression::Zstd),
+            Compression::Lz4 => Some(mcap::Compression::Lz4),
+        }
+    }
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "none" => Ok(Compression::None),
+            "zstd" => Ok(Compression::Zstd),
+            "lz4" => Ok(Compression::Lz4),
+            other => Err(format!("compression {other:?}: expected none, zstd or lz4")),
+        }
+    }
+}
+
 /// Per MCAP channel: what was recorded on it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ChannelSummary {
@@ -54,10 +86,19 @@ pub struct Recorder<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> Recorder<W> {
-    /// `path` only names the output in errors.
+    /// Uncompressed chunks; `path` only names the output in errors.
     pub fn new(out: W, registry: TypeRegistry, path: &Path) -> Result<Self, RecordError> {
+        Self::with_compression(out, registry, path, Compression::None)
+    }
+
+    pub fn with_compression(
+        out: W,
+        registry: TypeRegistry,
+        path: &Path,
+        compression: Compression,
+    ) -> Result<Self, RecordError> {
         let options = mcap::WriteOptions::new()
-            .compression(None)
+            .compression(compression.to_mcap())
             .profile("")
             .library(concat!("chairlift-record ", env!("CARGO_PKG_VERSION")));
         let writer = options.create(out).map_err(|source| RecordError::Mcap { path: path.into(), source })?;
@@ -163,6 +204,10 @@ pub struct RecordingFile {
 
 impl RecordingFile {
     pub fn create(dest: &Path, registry: TypeRegistry) -> Result<Self, RecordError> {
+        Self::create_with(dest, registry, Compression::None)
+    }
+
+    pub fn create_with(dest: &Path, registry: TypeRegistry, compression: Compression) -> Result<Self, RecordError> {
         let name = dest.file_name().ok_or_else(|| RecordError::Io {
             path: dest.into(),
             source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
@@ -172,7 +217,7 @@ impl RecordingFile {
         tmp_name.push(format!(".{}.tmp", std::process::id()));
         let tmp = dest.with_file_name(tmp_name);
         let file = File::create(&tmp).map_err(|source| RecordError::Io { path: tmp.clone(), source })?;
-        let recorder = Recorder::new(BufWriter::new(file), registry, dest)?;
+        let recorder = Recorder::with_compression(BufWriter::new(file), registry, dest, compression)?;
         Ok(RecordingFile { recorder: Some(recorder), tmp, dest: dest.to_path_buf() })
     }
 
