@@ -114,15 +114,19 @@ fn record(args: &Args, lcm: &mut Lcm, out: &Path, duration: Option<Duration>) ->
         duration.map_or(" until SIGINT/SIGTERM".to_string(), |d| format!(" for {:.1} s", d.as_secs_f64()))
     );
     let start = Instant::now();
-    let mut last_report = Instant::now();
+    // A spinner with the count on a terminal only (indicatif draws nothing otherwise).
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {elapsed} recording: {msg}").expect("valid template"),
+    );
     record::record_until(lcm, &args.channels, file.recorder(), |rec| {
-        if last_report.elapsed() >= Duration::from_secs(5) && !args.json {
-            last_report = Instant::now();
-            eprintln!("chairlift-record: {} messages so far", rec.summary().messages);
-        }
+        let s = rec.summary_counts();
+        spinner.set_message(format!("{} messages, {:.1} MB", s.0, s.1 as f64 / 1e6));
+        spinner.tick();
         STOP.load(Ordering::SeqCst) || duration.is_some_and(|d| start.elapsed() >= d)
     })
     .with_context(|| format!("recording into {}", out.display()))?;
+    spinner.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let summary = file.finish().with_context(|| format!("finishing {}", out.display()))?;
     eprintln!(
@@ -164,8 +168,18 @@ fn replay(args: &Args, lcm: &Lcm, input: &Path, messages: &[record::ReplayMessag
         lcm.url(),
         args.speed
     );
-    let summary = record::replay(messages, &lcm.publisher(), args.speed, &STOP)
-        .with_context(|| format!("replaying {}", input.display()))?;
+    // A progress bar on a terminal only (indicatif draws nothing otherwise).
+    let bar = indicatif::ProgressBar::new(messages.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} messages, {elapsed} ({msg})")
+            .expect("valid template"),
+    );
+    let summary = record::replay_with_progress(messages, &lcm.publisher(), args.speed, &STOP, |m| {
+        bar.set_message(m.channel.clone());
+        bar.inc(1);
+    })
+    .with_context(|| format!("replaying {}", input.display()))?;
+    bar.finish_and_clear();
     eprintln!(
         "chairlift-record: published {} messages in {:.2} s{}",
         summary.messages,

@@ -17,7 +17,7 @@ mod replay;
 
 pub use recorder::{record_until, ChannelSummary, Compression, Recorder, RecordingFile, RecordSummary};
 pub use registry::{TypeInfo, TypeRegistry};
-pub use replay::{read_recording, replay, ReplayMessage, ReplaySummary};
+pub use replay::{read_recording, replay, replay_with_progress, ReplayMessage, ReplaySummary};
 
 use std::path::PathBuf;
 

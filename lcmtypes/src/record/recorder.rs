@@ -178,6 +178,11 @@ impl<W: Write + Seek> Recorder<W> {
         })
     }
 
+    /// Messages and bytes so far (cheap; [`Recorder::summary`] copies every channel).
+    pub fn summary_counts(&self) -> (u64, u64) {
+        (self.summary.messages, self.summary.bytes)
+    }
+
     pub fn summary(&self) -> RecordSummary {
         let mut s = self.summary.clone();
         s.channels = self.channels.values().map(|c| c.summary.clone()).collect();

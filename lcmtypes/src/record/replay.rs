@@ -62,6 +62,17 @@ pub fn replay(
     speed: f64,
     stop: &AtomicBool,
 ) -> Result<ReplaySummary, RecordError> {
+    replay_with_progress(messages, publisher, speed, stop, |_| {})
+}
+
+/// As [`replay`], calling `published` after each message goes out.
+pub fn replay_with_progress(
+    messages: &[ReplayMessage],
+    publisher: &Publisher,
+    speed: f64,
+    stop: &AtomicBool,
+    mut published: impl FnMut(&ReplayMessage),
+) -> Result<ReplaySummary, RecordError> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err(RecordError::BadSpeed(speed));
     }
@@ -75,6 +86,7 @@ pub fn replay(
             break;
         }
         publisher.publish_raw(&m.channel, &m.data)?;
+        published(m);
         summary.messages += 1;
         summary.bytes += m.data.len() as u64;
     }
