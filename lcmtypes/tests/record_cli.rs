@@ -96,7 +96,7 @@ fn sigterm_finishes_the_file_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let mut child = bin().arg(&path).args(["--url", &url, "--json"]).stdout(Stdio::piped()).spawn().unwrap();
-    let published = publish_while(&url, &mut child, |seq| seq >= 40);
+    let published = publish_while(&url, &mut child, |seq| seq >= 60);
     assert!(!path.exists(), "nothing under the final name while recording");
     // SAFETY: signalling our own child by its pid.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
