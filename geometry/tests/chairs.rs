@@ -1,4 +1,5 @@
 //! Procedural chairs: every kind, several seeds.
+#![allow(non_snake_case)]
 
 use geometry::chair::{Chair, ChairKind, ChairSpec, PartShape};
 use geometry::TriMesh;
@@ -182,5 +183,30 @@ fn kinds_have_their_features() {
         let s = Chair::generate(ChairKind::Stool, seed);
         let legs = s.parts.iter().filter(|p| p.name.starts_with("leg")).count();
         assert!(legs == 3 || legs == 4);
+    }
+}
+
+#[test]
+fn parry_shapes_match_the_parts() {
+    for kind in ChairKind::ALL {
+        let c = Chair::generate(kind, 1);
+        for p in &c.parts {
+            let (shape, X_WS) = p.to_parry();
+            // Points along the part's own axes, just inside and just outside.
+            let (ext, name) = match p.shape {
+                PartShape::Cuboid { half_extents } => (half_extents, "box"),
+                PartShape::Cylinder { radius, half_height } => (nalgebra::Vector3::new(radius, radius, half_height), "cyl"),
+            };
+            for axis in 0..3 {
+                for s in [0.98, 1.02] {
+                    let mut q = nalgebra::Vector3::zeros();
+                    q[axis] = ext[axis] * s;
+                    let p_W = p.X_WP * Point3::from(q);
+                    let inside = shape.contains_point(&X_WS, &p_W);
+                    assert_eq!(inside, s < 1.0, "{kind} {} ({name}) axis {axis} scale {s}", p.name);
+                    assert_eq!(p.contains(&p_W), s < 1.0);
+                }
+            }
+        }
     }
 }

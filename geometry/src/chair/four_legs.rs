@@ -80,6 +80,7 @@ pub(crate) fn draw_seat_and_legs(b: &mut Builder, p: &FourLegParams) -> LegLayou
 
 /// A bar between two leg axes at heights `z`, shortened so it ends at the legs'
 /// surfaces (overlapping them slightly).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn stretcher(b: &mut Builder, name: &str, legs: &LegLayout, i: usize, j: usize, z: f64, leg: f64, half: f64, round: bool) {
     let (a, c) = (legs.at(i, z), legs.at(j, z));
     let d = (c - a).normalize();

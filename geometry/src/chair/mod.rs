@@ -168,6 +168,29 @@ pub struct Part {
 }
 
 impl Part {
+    /// The part as a parry shape and its pose in W, ready for collision or
+    /// physics. parry's cylinders run along their y axis while ours run along z,
+    /// so a cylinder's pose is `X_WP` turned by +90° about x.
+    pub fn to_parry(&self) -> (parry3d_f64::shape::SharedShape, Isometry3<f64>) {
+        use parry3d_f64::shape::SharedShape;
+        match self.shape {
+            PartShape::Cuboid { half_extents } => (SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z), self.X_WP),
+            PartShape::Cylinder { radius, half_height } => {
+                let y_to_z = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+                (SharedShape::cylinder(half_height, radius), self.X_WP * Isometry3::from_parts(nalgebra::Translation3::identity(), y_to_z))
+            }
+        }
+    }
+
+    /// Whether the point (in W) lies inside the exact solid.
+    pub fn contains(&self, p_W: &nalgebra::Point3<f64>) -> bool {
+        let q = self.X_WP.inverse_transform_point(p_W);
+        match self.shape {
+            PartShape::Cuboid { half_extents: h } => q.x.abs() <= h.x && q.y.abs() <= h.y && q.z.abs() <= h.z,
+            PartShape::Cylinder { radius, half_height } => q.x * q.x + q.y * q.y <= radius * radius && q.z.abs() <= half_height,
+        }
+    }
+
     /// The part's closed, outward-wound surface in the world frame.
     pub fn mesh(&self) -> TriMesh {
         let mut m = self.shape.local_mesh();

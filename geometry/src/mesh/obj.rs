@@ -16,7 +16,6 @@ pub(super) fn read(path: &Path, name: &str) -> Result<RawMesh, MeshError> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| MeshError::Parse {
         name: name.into(),
