@@ -1,2 +1,4 @@
 //! Depth-camera point-cloud segmentation and non-rigid registration (CPD).
+pub mod depth;
 pub mod registration;
+pub mod segmentation;
