@@ -88,42 +88,10 @@ pub fn render(layers: &[Layer], opts: &RenderOptions) -> Result<RgbImage, Render
     let ss = 2u32;
     let (w, h) = (opts.width * ss, opts.height * ss);
     let (lo, hi) = crate::mesh::aabb_of(&all);
-    let centre = nalgebra::center(&lo, &hi);
     let radius = ((hi - lo).norm() / 2.0).max(1e-9);
-    let (az, el) = (opts.azimuth_deg.to_radians(), opts.elevation_deg.to_radians());
-    let view_dir = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-    let eye = centre + view_dir * radius * 3.5;
-    let fwd = -view_dir;
-    let right = fwd.cross(&Vector3::z()).normalize();
-    let up = right.cross(&fwd);
-    let mut cam = Camera { eye, right, up, fwd, focal: 1.0, cx: 0.0, cy: 0.0 };
-    // Fit the projected bounding box (and its floor shadow area) into the image.
-    let light = Vector3::new(0.35, 0.55, 1.0).normalize();
-    let mut fit_pts: Vec<Point3<f64>> = (0..8)
-        .map(|i| Point3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        ))
-        .collect();
-    if opts.floor_shadow {
-        let extra: Vec<_> = fit_pts.iter().map(|p| shadow_point(p, &light, lo.z)).collect();
-        fit_pts.extend(extra);
-    }
-    let proj: Vec<(f64, f64, f64)> = fit_pts.iter().map(|p| cam.project(p)).collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y, _) in &proj {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
-    let margin = 0.06;
-    let scale = ((w as f64 * (1.0 - 2.0 * margin)) / (x1 - x0)).min((h as f64 * (1.0 - 2.0 * margin)) / (y1 - y0));
-    cam.focal = scale;
-    cam.cx = w as f64 / 2.0 - scale * (x0 + x1) / 2.0;
-    cam.cy = h as f64 / 2.0 - scale * (y0 + y1) / 2.0;
-
+    let light = light_dir();
+    let cam = fit_camera(&lo, &hi, opts, w, h, &light);
+    let eye = cam.eye;
     let n_px = (w * h) as usize;
     let mut depth = vec![f64::INFINITY; n_px];
     let mut colour = vec![[0f64; 3]; n_px];
@@ -197,9 +165,181 @@ pub fn render(layers: &[Layer], opts: &RenderOptions) -> Result<RgbImage, Render
             lin[i] = c;
         }
     }
-    let mut img = RgbImage::new(opts.width, opts.height);
-    for y in 0..opts.height {
-        for x in 0..opts.width {
+    Ok(downsample(&lin, opts.width, opts.height, ss))
+}
+
+fn light_dir() -> Vector3<f64> {
+    Vector3::new(0.35, 0.55, 1.0).normalize()
+}
+
+/// The camera of the options' view, fitted so that the box (and its floor
+/// shadow) fills the image.
+fn fit_camera(lo: &Point3<f64>, hi: &Point3<f64>, opts: &RenderOptions, w: u32, h: u32, light: &Vector3<f64>) -> Camera {
+    let centre = nalgebra::center(lo, hi);
+    let radius = ((hi - lo).norm() / 2.0).max(1e-9);
+    let (az, el) = (opts.azimuth_deg.to_radians(), opts.elevation_deg.to_radians());
+    let view_dir = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+    let eye = centre + view_dir * radius * 3.5;
+    let fwd = -view_dir;
+    let right = fwd.cross(&Vector3::z()).normalize();
+    let up = right.cross(&fwd);
+    let mut cam = Camera { eye, right, up, fwd, focal: 1.0, cx: 0.0, cy: 0.0 };
+    // Fit the projected bounding box (and its floor shadow area) into the image.
+    let mut fit_pts: Vec<Point3<f64>> = (0..8)
+        .map(|i| Point3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        ))
+        .collect();
+    if opts.floor_shadow {
+        let extra: Vec<_> = fit_pts.iter().map(|p| shadow_point(p, light, lo.z)).collect();
+        fit_pts.extend(extra);
+    }
+    let proj: Vec<(f64, f64, f64)> = fit_pts.iter().map(|p| cam.project(p)).collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y, _) in &proj {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let margin = 0.06;
+    let scale = ((w as f64 * (1.0 - 2.0 * margin)) / (x1 - x0)).min((h as f64 * (1.0 - 2.0 * margin)) / (y1 - y0));
+    cam.focal = scale;
+    cam.cx = w as f64 / 2.0 - scale * (x0 + x1) / 2.0;
+    cam.cy = h as f64 / 2.0 - scale * (y0 + y1) / 2.0;
+
+    cam
+}
+
+/// Renders and writes a PNG (atomically).
+pub fn render_png(layers: &[Layer], path: impl AsRef<Path>, opts: &RenderOptions) -> Result<(), RenderError> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let img = render(layers, opts).map_err(|e| rename(e, &name))?;
+    write_png(&img, path, &name)
+}
+
+/// One coloured point set of a scene; with normals, points are shaded by them
+/// and points whose normal faces away from the camera are drawn darker and
+/// tinted red (on a correctly oriented cloud those are only seen through gaps).
+pub struct PointLayer<'a> {
+    pub points: &'a [Point3<f64>],
+    pub normals: Option<&'a [Vector3<f64>]>,
+    pub colour: [u8; 3],
+    /// Disc radius in output pixels.
+    pub radius_px: f64,
+}
+
+/// Renders point sets as shaded discs (z-buffered), same camera as [`render`].
+pub fn render_points(layers: &[PointLayer], opts: &RenderOptions) -> Result<RgbImage, RenderError> {
+    let name = "<render>".to_string();
+    if !(16..=8192).contains(&opts.width) || !(16..=8192).contains(&opts.height) {
+        return Err(RenderError::Size { name, width: opts.width, height: opts.height });
+    }
+    let all: Vec<Point3<f64>> = layers.iter().flat_map(|l| l.points.iter().copied()).filter(|p| p.iter().all(|c| c.is_finite())).collect();
+    if all.is_empty() {
+        return Err(RenderError::Empty { name });
+    }
+    let ss = 2u32;
+    let (w, h) = (opts.width * ss, opts.height * ss);
+    let (lo, hi) = crate::mesh::aabb_of(&all);
+    let light = light_dir();
+    let cam = fit_camera(&lo, &hi, opts, w, h, &light);
+    let n_px = (w * h) as usize;
+    let mut depth = vec![f64::INFINITY; n_px];
+    let mut colour = vec![[0f64; 3]; n_px];
+    let mut shadow = vec![false; n_px];
+    let fill = Vector3::new(-0.6, -0.5, 0.3).normalize();
+    let splat = |x: f64, y: f64, r: f64, mut f: Box<dyn FnMut(usize) + '_>| {
+        let (x0, x1) = ((x - r).floor().max(0.0) as i64, (x + r).ceil().min(w as f64 - 1.0) as i64);
+        let (y0, y1) = ((y - r).floor().max(0.0) as i64, (y + r).ceil().min(h as f64 - 1.0) as i64);
+        for py in y0..=y1 {
+            for px in x0..=x1 {
+                let (dx, dy) = (px as f64 + 0.5 - x, py as f64 + 0.5 - y);
+                if dx * dx + dy * dy <= r * r {
+                    f((py as u32 * w + px as u32) as usize);
+                }
+            }
+        }
+    };
+    for l in layers {
+        let r = (l.radius_px * ss as f64).max(0.5);
+        if opts.floor_shadow {
+            for p in l.points.iter().filter(|p| p.iter().all(|c| c.is_finite())) {
+                let (x, y, z) = cam.project(&shadow_point(p, &light, lo.z));
+                if z > 0.0 {
+                    splat(x, y, r, Box::new(|i| shadow[i] = true));
+                }
+            }
+        }
+        let base = l.colour.map(|c| (c as f64 / 255.0).powf(2.2));
+        for (k, p) in l.points.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                continue;
+            }
+            let (x, y, z) = cam.project(p);
+            if z <= 0.0 {
+                continue;
+            }
+            let rgb = match l.normals.and_then(|ns| ns.get(k)) {
+                Some(n) => {
+                    let facing = n.dot(&(cam.eye - p)) >= 0.0;
+                    let shade = 0.22 + 0.68 * n.dot(&light).abs() + 0.2 * n.dot(&fill).abs();
+                    if facing {
+                        base.map(|c| c * shade)
+                    } else {
+                        [0.35 * shade, 0.05 * shade, 0.05 * shade]
+                    }
+                }
+                None => base,
+            };
+            let (depth, colour) = (&mut depth, &mut colour);
+            splat(x, y, r, Box::new(move |i| {
+                if z < depth[i] {
+                    depth[i] = z;
+                    colour[i] = rgb;
+                }
+            }));
+        }
+    }
+    let bg = opts.background.map(|c| (c as f64 / 255.0).powf(2.2));
+    let lin: Vec<[f64; 3]> = (0..n_px)
+        .map(|i| if depth[i].is_finite() { colour[i] } else if shadow[i] { bg.map(|v| v * 0.6) } else { bg })
+        .collect();
+    Ok(downsample(&lin, opts.width, opts.height, ss))
+}
+
+/// Writes [`render_points`] as a PNG (atomically).
+pub fn render_points_png(layers: &[PointLayer], path: impl AsRef<Path>, opts: &RenderOptions) -> Result<(), RenderError> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let img = render_points(layers, opts).map_err(|e| rename(e, &name))?;
+    write_png(&img, path, &name)
+}
+
+fn rename(e: RenderError, name: &str) -> RenderError {
+    match e {
+        RenderError::Empty { .. } => RenderError::Empty { name: name.into() },
+        RenderError::Size { width, height, .. } => RenderError::Size { name: name.into(), width, height },
+        other => other,
+    }
+}
+
+fn write_png(img: &RgbImage, path: &Path, name: &str) -> Result<(), RenderError> {
+    let werr = |message: String| RenderError::Write { name: name.into(), message };
+    crate::atomic::write_atomically(path, |e| werr(e.to_string()), |w| {
+        img.write_to(w, image::ImageFormat::Png).map_err(|e| werr(e.to_string()))
+    })
+}
+
+/// Box filter of the supersampled linear-light buffer, back to sRGB-ish gamma.
+fn downsample(lin: &[[f64; 3]], width: u32, height: u32, ss: u32) -> RgbImage {
+    let w = width * ss;
+    let mut img = RgbImage::new(width, height);
+    for y in 0..height {
+        for x in 0..width {
             let mut acc = [0f64; 3];
             for sy in 0..ss {
                 for sx in 0..ss {
@@ -213,22 +353,7 @@ pub fn render(layers: &[Layer], opts: &RenderOptions) -> Result<RgbImage, Render
             img.put_pixel(x, y, Rgb(px));
         }
     }
-    Ok(img)
-}
-
-/// Renders and writes a PNG (atomically).
-pub fn render_png(layers: &[Layer], path: impl AsRef<Path>, opts: &RenderOptions) -> Result<(), RenderError> {
-    let path = path.as_ref();
-    let name = path.display().to_string();
-    let img = render(layers, opts).map_err(|e| match e {
-        RenderError::Empty { .. } => RenderError::Empty { name: name.clone() },
-        RenderError::Size { width, height, .. } => RenderError::Size { name: name.clone(), width, height },
-        other => other,
-    })?;
-    let werr = |message: String| RenderError::Write { name: name.clone(), message };
-    crate::atomic::write_atomically(path, |e| werr(e.to_string()), |w| {
-        img.write_to(w, image::ImageFormat::Png).map_err(|e| werr(e.to_string()))
-    })
+    img
 }
 
 /// Where a point's shadow falls on the floor z = `floor` for light from `light`.
@@ -260,5 +385,41 @@ fn raster(tri: &[(f64, f64, f64); 3], w: u32, h: u32, mut plot: impl FnMut(usize
             let z = w0 * az + w1 * bz + w2 * cz;
             plot((y as u32 * w + x as u32) as usize, z);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chair::{Chair, ChairKind};
+
+    #[test]
+    fn chair_fills_the_middle_and_leaves_the_corners() {
+        let c = Chair::generate(ChairKind::Dining, 0);
+        let m = c.mesh();
+        let opts = RenderOptions { width: 64, height: 64, floor_shadow: false, ..Default::default() };
+        let img = render(&[Layer { mesh: &m, colour: [200, 100, 50] }], &opts).unwrap();
+        let bg = Rgb(opts.background);
+        assert_eq!(*img.get_pixel(0, 0), bg);
+        assert_eq!(*img.get_pixel(63, 63), bg);
+        let drawn = img.pixels().filter(|p| **p != bg).count();
+        assert!(drawn > 64 * 64 / 10 && drawn < 64 * 64 * 3 / 4, "{drawn}");
+        // The seat is lit from above: its colour keeps the hue of the layer (red > blue).
+        let centre = img.get_pixel(32, 34);
+        assert!(centre[0] > centre[2], "{centre:?}");
+    }
+
+    #[test]
+    fn points_render_and_bad_sizes_are_refused() {
+        let m = Chair::generate(ChairKind::Stool, 0).mesh();
+        let cloud = crate::sampling::sample_surface(&m, 3000, 1);
+        let layer = PointLayer { points: &cloud.points, normals: cloud.normals.as_deref(), colour: [60, 120, 200], radius_px: 1.5 };
+        let opts = RenderOptions { width: 64, height: 64, ..Default::default() };
+        let img = render_points(&[layer], &opts).unwrap();
+        let bg = Rgb(opts.background);
+        assert!(img.pixels().filter(|p| **p != bg).count() > 300);
+        let bad = RenderOptions { width: 4, ..opts.clone() };
+        assert!(matches!(render(&[Layer { mesh: &m, colour: [0, 0, 0] }], &bad), Err(RenderError::Size { .. })));
+        assert!(matches!(render(&[], &opts), Err(RenderError::Empty { .. })));
     }
 }
