@@ -12,7 +12,7 @@ DEBIAN_PACKAGES=(
   build-essential pkg-config iproute2 util-linux default-jdk-headless
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libclang-dev libjchart2d-java
   libbullet-dev libbullet-extras-dev xvfb imagemagick libusb-1.0-0
-  python3-venv
+  python3-venv xdotool
 )
 
 as_root() {
@@ -48,6 +48,18 @@ install_python_venv() {
   export CHAIRLIFT_PYTHON="$venv/bin/python"
 }
 
+# liblcm asks for an 8 MB UDP receive buffer (a 640 x 480 depth frame is 600 kB);
+# stock Debian caps it at 208 kB and frames are then silently lost. The cap is
+# host-wide and cannot be raised from inside a network namespace, so raise it here.
+raise_udp_receive_buffer() {
+  local want=8388608 have
+  have=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo "$want")
+  if [ "$have" -lt "$want" ]; then
+    echo "setup: raising net.core.rmem_max from $have to $want for LCM over UDP" >&2
+    as_root sysctl -q -w net.core.rmem_max=$want || echo "setup: could not raise net.core.rmem_max; large LCM messages over udpm may be lost" >&2
+  fi
+}
+
 check_rust() {
   if ! command -v cargo >/dev/null 2>&1; then
     [ -x "$HOME/.cargo/bin/cargo" ] && export PATH="$HOME/.cargo/bin:$PATH"
@@ -60,4 +72,5 @@ check_rust() {
 
 install_debian_packages
 install_python_venv
+raise_udp_receive_buffer
 check_rust
