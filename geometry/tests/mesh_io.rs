@@ -228,3 +228,22 @@ fn validated_in_memory_mesh() {
     let e = bad.validated("<test>", &LoadOptions::default()).unwrap_err();
     assert!(matches!(e, MeshError::IndexOutOfRange { .. }) && e.to_string().contains("<test>"));
 }
+
+#[test]
+fn paper_template_can_be_placed_in_the_chair_convention() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/chairs/paper_dining_chair.ply");
+    if !p.exists() {
+        eprintln!("SKIP: {} not found", p.display());
+        return;
+    }
+    let mut m = TriMesh::load(&p).unwrap();
+    let (lo, _) = m.aabb();
+    assert!(lo.coords.norm() < 1e-9, "the template's origin is at a corner");
+    let shift = m.floor_centring_shift();
+    m.translate(&shift);
+    let (lo, hi) = m.aabb();
+    assert!((lo.x + hi.x).abs() < 1e-9 && (lo.y + hi.y).abs() < 1e-9 && lo.z.abs() < 1e-9);
+    assert!((hi.z - 0.93).abs() < 1e-6);
+    let up = nalgebra::Isometry3::translation(0.0, 0.0, 1.0);
+    assert!((m.transformed(&up).aabb().0.z - 1.0).abs() < 1e-9);
+}

@@ -171,6 +171,22 @@ impl TriMesh {
         }
     }
 
+    /// The mesh moved by a rigid motion.
+    pub fn transformed(&self, X: &nalgebra::Isometry3<f64>) -> TriMesh {
+        TriMesh {
+            vertices: self.vertices.iter().map(|p| X * p).collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+
+    /// The shift that puts the mesh in the chair convention (footprint centred at
+    /// the origin, lowest point on z = 0), e.g. for the paper's template whose
+    /// origin is at a corner. Apply it with [`TriMesh::translate`].
+    pub fn floor_centring_shift(&self) -> Vector3<f64> {
+        let (lo, hi) = self.aabb();
+        Vector3::new(-(lo.x + hi.x) / 2.0, -(lo.y + hi.y) / 2.0, -lo.z)
+    }
+
     /// Validates and cleans an in-memory mesh (as [`TriMesh::load`] does for files);
     /// `name` labels it in errors.
     pub fn validated(
