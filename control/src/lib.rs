@@ -6,9 +6,11 @@
 //! * [`reach`]: dual-grasp reachability with a status per grasp and Q_reach.
 //! * [`plan`]: dual-arm approach / close / lift trajectories for the stream core
 //!   (crate `stream-core`, `no_std`, the embedded interpolator).
+//! * [`bus`]: `chairlift-control run`, the thin LCM layer around plan and stream.
 #![allow(non_snake_case)]
 
 pub mod bench;
+pub mod bus;
 pub mod cell;
 pub mod collision;
 pub mod kinematics;

@@ -71,6 +71,42 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// The LCM process: ranked grasps in, fixed-rate joint setpoints and gripper
+    /// commands out, watchdog on joint states, abort on an ABORTED episode status.
+    Run {
+        /// LCM URL (default $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0).
+        #[arg(long)]
+        url: Option<String>,
+        /// Prefix in front of every channel (else $CHAIRLIFT_CHANNEL_PREFIX).
+        #[arg(long)]
+        channel_prefix: Option<String>,
+        /// Chair at the origin for collision checks, KIND:SEED.
+        #[arg(long, conflicts_with = "mesh")]
+        chair: Option<String>,
+        /// Chair mesh for collision checks.
+        #[arg(long)]
+        mesh: Option<std::path::PathBuf>,
+        /// Setpoint rate (Hz).
+        #[arg(long, default_value_t = 500.0)]
+        rate: f64,
+        /// Joint acceleration limit (rad/s²).
+        #[arg(long, default_value_t = 1.4)]
+        accel: f64,
+        /// Watchdog: stop and hold when joint states stop arriving for this long (ms).
+        #[arg(long, default_value_t = 50.0)]
+        watchdog_ms: f64,
+        /// Exit after the first stream ends (plus --hold-after-ms of hold setpoints).
+        #[arg(long)]
+        once: bool,
+        #[arg(long, default_value_t = 200.0)]
+        hold_after_ms: f64,
+        /// Exit after this many seconds in any case.
+        #[arg(long)]
+        max_seconds: Option<f64>,
+        /// Print a JSON summary on stdout at exit.
+        #[arg(long)]
+        json: bool,
+    },
     /// Benchmarks: IK per pose, full dual-arm plan. Prints a table (or JSON).
     Bench {
         /// Random poses for the IK benchmark.
@@ -212,6 +248,31 @@ fn run() -> Result<i32> {
         Cmd::Ik { arm, pose, all_wraps, json } => cmd_ik(&arm, &pose, all_wraps, json).map(|_| 0),
         Cmd::Plan { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json } => {
             cmd_plan(PlanArgs { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json })
+        }
+        Cmd::Run { url, channel_prefix, chair, mesh, rate, accel, watchdog_ms, once, hold_after_ms, max_seconds, json } => {
+            let prefix = lcmtypes::channels::resolve_prefix(channel_prefix.as_deref()).context("--channel-prefix")?;
+            let positive = |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(anyhow::anyhow!("{name} = {v} must be a positive number")) };
+            positive("--watchdog-ms", watchdog_ms)?;
+            positive("--hold-after-ms", hold_after_ms)?;
+            if let Some(m) = max_seconds {
+                positive("--max-seconds", m)?;
+            }
+            let scene = Scene::ur10_cell(load_chair(chair.as_deref(), mesh.as_deref())?);
+            let plan = PlanConfig { rate_hz: rate, acceleration: accel, ..PlanConfig::default() };
+            let opts = control::bus::process::RunOptions {
+                url,
+                prefix,
+                plan,
+                watchdog: std::time::Duration::from_secs_f64(watchdog_ms / 1e3),
+                once,
+                hold_after: std::time::Duration::from_secs_f64(hold_after_ms / 1e3),
+                max_run: max_seconds.map(std::time::Duration::from_secs_f64),
+            };
+            let summary = control::bus::process::run(&scene, &opts)?;
+            if json {
+                println!("{}", serde_json::to_string(&summary)?);
+            }
+            Ok(0)
         }
         Cmd::Bench { poses, plans, seed, json } => control::bench::run_bench(poses, plans, seed, json).map(|_| 0),
     }

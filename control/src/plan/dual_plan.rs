@@ -41,9 +41,12 @@ pub struct PlanConfig {
     /// Time given to the grippers to close (s).
     pub close_seconds: f64,
     pub transfer_checks: usize,
+    /// Where the arms are now (a, b); `None`: the home configurations.
+    pub start: Option<[Joints; 2]>,
 }
 
 impl Default for PlanConfig {
+    /// Paper / DESIGN.md defaults; UR's default joint acceleration 1.4 rad/s².
     fn default() -> Self {
         PlanConfig {
             reach: ReachConfig::default(),
@@ -54,6 +57,7 @@ impl Default for PlanConfig {
             rate_hz: 500.0,
             close_seconds: 1.0,
             transfer_checks: 20,
+            start: None,
         }
     }
 }
@@ -224,7 +228,10 @@ pub fn plan_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId
         path_q[i] = p.q.clone();
         X_grasp[i] = X_WT[gi];
     }
-    let h = [home(ArmId::A), home(ArmId::B)];
+    let h = cfg.start.unwrap_or([home(ArmId::A), home(ArmId::B)]);
+    if h.iter().any(|q| !UR10_LIMITS.within(q) || q.iter().any(|v| !v.is_finite())) {
+        return Err(PlanError::BadParameter(format!("start configuration {h:?} is outside the UR10 joint limits")));
+    }
     let limits = dual_limits(cfg);
     let mut traj = Box::new(DualTrajectory::new(limits, cfg.rate_hz).map_err(|e| PlanError::Core { segment: "limits", error: e })?);
     let core = |segment: &'static str| move |error| PlanError::Core { segment, error };
