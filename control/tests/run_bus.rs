@@ -40,7 +40,7 @@ struct Robot {
 
 /// Runs the process and a robot that echoes every setpoint as the joint state
 /// until `silent_after` setpoints (then it stops publishing joint states).
-fn session(port: u16, silent_after: usize) -> (Robot, serde_json::Value) {
+fn session(port: u16, silent_after: usize, abort_after: usize) -> (Robot, serde_json::Value) {
     let url = format!("udpm://239.255.76.67:{port}?ttl=0");
     let mut child = Command::new(env!("CARGO_BIN_EXE_chairlift-control"))
         .args(["run", "--url", &url, "--once", "--rate", "250", "--watchdog-ms", "100", "--max-seconds", "40", "--json", "--channel-prefix", "T_"])
@@ -68,6 +68,7 @@ fn session(port: u16, silent_after: usize) -> (Robot, serde_json::Value) {
     let t0 = Instant::now();
     let mut last_offer = None::<Instant>;
     let mut echoed = 0usize;
+    let mut aborted = false;
     while t0.elapsed() < Duration::from_secs(45) {
         if *robot.selected.lock().unwrap() == 0 && last_offer.is_none_or(|t| t.elapsed() > Duration::from_millis(300)) {
             lcm.publish(&format!("T_{}", channels::GRASPS), &set).unwrap();
@@ -81,6 +82,11 @@ fn session(port: u16, silent_after: usize) -> (Robot, serde_json::Value) {
                 let name = if m.arm == "a" { channels::JOINT_STATE_A } else { channels::JOINT_STATE_B };
                 lcm.publish(&format!("T_{name}"), &js).unwrap();
             }
+        }
+        if echoed > abort_after && !aborted {
+            let st = lcmtypes::EpisodeStatus { outcome: lcmtypes::EpisodeStatus::OUTCOME_ABORTED, reason: "test abort".into(), ..Default::default() };
+            lcm.publish(&format!("T_{}", channels::EPISODE_STATUS), &st).unwrap();
+            aborted = true;
         }
         if let Ok(Some(_)) = child.try_wait() {
             break;
@@ -97,7 +103,7 @@ fn streams_the_plan_to_the_goal_with_gripper_commands() {
     if !in_netns() {
         return;
     }
-    let (robot, summary) = session(7711, usize::MAX);
+    let (robot, summary) = session(7711, usize::MAX, usize::MAX);
     assert_eq!(summary["goals_reached"], 1, "{summary}");
     let sp = robot.setpoints.lock().unwrap();
     for arm in ["a", "b"] {
@@ -121,11 +127,25 @@ fn watchdog_stops_and_holds_when_joint_states_stop() {
     if !in_netns() {
         return;
     }
-    let (robot, summary) = session(7712, 300);
+    let (robot, summary) = session(7712, 300, usize::MAX);
     assert_eq!(summary["goals_reached"], 0, "{summary}");
     assert_eq!(summary["stops"][0], "Watchdog");
     let sp = robot.setpoints.lock().unwrap();
     let last = sp.iter().rev().find(|m| m.arm == "a").unwrap();
+    assert_eq!(last.mode, JointSetpoint::MODE_HOLD);
+    assert_eq!(last.velocity, [0.0; 6]);
+}
+
+#[test]
+fn abort_message_stops_and_holds() {
+    if !in_netns() {
+        return;
+    }
+    let (robot, summary) = session(7713, usize::MAX, 400);
+    assert_eq!(summary["goals_reached"], 0, "{summary}");
+    assert_eq!(summary["stops"][0], "Abort");
+    let sp = robot.setpoints.lock().unwrap();
+    let last = sp.iter().rev().find(|m| m.arm == "b").unwrap();
     assert_eq!(last.mode, JointSetpoint::MODE_HOLD);
     assert_eq!(last.velocity, [0.0; 6]);
 }

@@ -184,6 +184,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> anyhow::Result<RunSummary> {
             continue;
         }
         let Some(s) = &mut streamer else { continue };
+        let before = s.state();
         if ib.fresh[0] && ib.fresh[1] {
             s.joint_state_received();
             ib.fresh = [false, false];
@@ -192,7 +193,6 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> anyhow::Result<RunSummary> {
             s.abort();
         }
         drop(ib);
-        let before = s.state();
         let sp = s.next_setpoint();
         let utime = now_utime();
         for m in setpoint_messages(&sp, utime, period) {
@@ -211,11 +211,15 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> anyhow::Result<RunSummary> {
                     summary.goals_reached += 1;
                     ended_at = Some(Instant::now());
                 }
-                StreamState::Stopping(r) => {
-                    summary.stops.push(format!("{r:?}"));
-                    eprintln!("chairlift-control run: stopping ({r:?}) at t = {:.3} s", sp.t);
+                StreamState::Stopping(r) | StreamState::Holding(r) => {
+                    if before == StreamState::Running {
+                        summary.stops.push(format!("{r:?}"));
+                        eprintln!("chairlift-control run: stopping ({r:?}) at t = {:.3} s", sp.t);
+                    }
+                    if matches!(sp.state, StreamState::Holding(_)) {
+                        ended_at = Some(Instant::now());
+                    }
                 }
-                StreamState::Holding(_) => ended_at = Some(Instant::now()),
                 StreamState::Running => {}
             }
         }
