@@ -58,7 +58,8 @@ fn plan_json_lists_segments_durations_and_peak_speeds() {
     let arms: Vec<_> = pair.iter().map(|x| control::reach::grasp_json::ArmGrasp::from_pose(x, None)).collect();
     let g = serde_json::json!({"q": 1.0, "v1": 0.1, "epsilon": 0.01, "arms": arms});
     let p = tmp("dual.json", &g.to_string());
-    let out = bin().args(["plan", "--chair", "desk:1", "--grasp"]).arg(&p).arg("--json").output().unwrap();
+    let png = p.with_file_name("plan.png");
+    let out = bin().args(["plan", "--chair", "desk:1", "--grasp"]).arg(&p).arg("--png").arg(&png).arg("--json").output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let segs = v["segments"].as_array().unwrap();
@@ -67,6 +68,8 @@ fn plan_json_lists_segments_durations_and_peak_speeds() {
     assert!((total - v["duration"].as_f64().unwrap()).abs() < 1e-9);
     assert_eq!(segs[3]["name"], "lift");
     assert_eq!(segs[0]["peak_joint_speed"].as_array().unwrap().len(), 12);
+    let pic = image::open(&png).unwrap();
+    assert_eq!((pic.width(), pic.height()), (1200, 700));
     // An unreachable grasp (2 m up) exits 2 with the reason in the JSON.
     let mut far = g.clone();
     far["arms"][0]["position"] = serde_json::json!([0.0, 0.0, 2.5]);

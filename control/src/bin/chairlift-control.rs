@@ -68,6 +68,9 @@ enum Cmd {
         /// Time for the grippers to close (s).
         #[arg(long, default_value_t = 1.0)]
         close_time: f64,
+        /// Also draw the joint positions and speeds over time to this PNG.
+        #[arg(long)]
+        png: Option<std::path::PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -184,6 +187,9 @@ fn cmd_plan(a: PlanArgs) -> Result<i32> {
     match res {
         Ok(plan) => {
             let t = &plan.trajectory;
+            if let Some(png) = &a.png {
+                control::plan::plot::write_plan_png(t, png).map_err(anyhow::Error::msg).context("--png")?;
+            }
             if a.json {
                 let out = serde_json::json!({
                     "planned": true,
@@ -239,6 +245,7 @@ struct PlanArgs {
     pregrasp: f64,
     lift: f64,
     close_time: f64,
+    png: Option<std::path::PathBuf>,
     json: bool,
 }
 
@@ -246,8 +253,8 @@ fn run() -> Result<i32> {
     let cli = Cli::parse();
     match cli.cmd {
         Cmd::Ik { arm, pose, all_wraps, json } => cmd_ik(&arm, &pose, all_wraps, json).map(|_| 0),
-        Cmd::Plan { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json } => {
-            cmd_plan(PlanArgs { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, json })
+        Cmd::Plan { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, png, json } => {
+            cmd_plan(PlanArgs { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, png, json })
         }
         Cmd::Run { url, channel_prefix, chair, mesh, rate, accel, watchdog_ms, once, hold_after_ms, max_seconds, json } => {
             let prefix = lcmtypes::channels::resolve_prefix(channel_prefix.as_deref()).context("--channel-prefix")?;

@@ -4,7 +4,9 @@
 //!   (arm a joints 0-5, arm b joints 6-11) of four segments — move to pre-grasp,
 //!   straight-line approach, close (hold + gripper event), synchronised lift —
 //!   ready for the stream core.
+//! * [`plot`]: PNG of a plan's joint positions and speeds.
 
 pub mod dual_plan;
+pub mod plot;
 
 pub use dual_plan::{plan_dual, DualPlan, DualTrajectory, PlanConfig, PlanError, SegmentInfo};
