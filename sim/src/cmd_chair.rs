@@ -42,12 +42,19 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.density.is_finite() && a.density > 0.0) {
         bail!("--density {}: must be a positive number of kg/m³", a.density);
     }
+    if a.png.is_some() && !(16..=8192).contains(&a.png_size) {
+        bail!("--png-size {}: must be 16 to 8192 pixels", a.png_size);
+    }
     let chair = Chair::generate(spec.kind, spec.seed);
     let mesh = chair.mesh();
     mesh.save(&a.out).with_context(|| format!("writing chair {spec}"))?;
     if let Some(png) = &a.png {
         let opts = RenderOptions { width: a.png_size, height: a.png_size, ..Default::default() };
-        chair.render_png(png, &opts).with_context(|| format!("drawing chair {spec}"))?;
+        if let Err(e) = chair.render_png(png, &opts) {
+            // All or nothing: do not leave the mesh without its picture.
+            let _ = std::fs::remove_file(&a.out);
+            return Err(e).with_context(|| format!("drawing chair {spec}"));
+        }
     }
     let (lo, hi) = mesh.aabb();
     let mp = chair.mass_properties(a.density);

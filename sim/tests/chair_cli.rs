@@ -45,7 +45,9 @@ fn chair_writes_mesh_png_and_json() {
 #[test]
 fn chair_rejects_bad_input_without_output() {
     let d = tempfile::tempdir().unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 6] = [
+        (&["chair", "--kind", "dining", "--out", "x.obj", "--png", "no/such/dir/x.png"], "x.png"),
+        (&["chair", "--kind", "dining", "--out", "x.obj", "--png", "x.png", "--png-size", "3"], "png-size"),
         (&["chair", "--kind", "sofa", "--out", "x.obj"], "sofa"),
         (&["chair", "--chair", "dining:x", "--out", "x.obj"], "dining:x"),
         (&["chair", "--kind", "stool", "--out", "x.stl"], "x.stl"),
