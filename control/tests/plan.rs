@@ -113,3 +113,25 @@ fn bad_parameters_and_unreachable_grasps_are_errors() {
     let edges = [side_grasp(Point3::new(0.19, 0.0, 0.435), -Vector3::x()), side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y())];
     assert!(matches!(plan_dual(&scene(), &edges, [None, None], &PlanConfig::default()), Err(PlanError::LiftNoIk { .. })));
 }
+
+#[test]
+fn plan_from_a_measured_start_does_not_unwind_joints() {
+    // Start at home with the base joints shifted by -2π: the same arm shape. The
+    // plan must wrap its IK solutions toward it instead of unwinding 2π.
+    let tau = std::f64::consts::TAU;
+    let mut a = control::cell::home(control::cell::ArmId::A);
+    let mut b = control::cell::home(control::cell::ArmId::B);
+    a[0] -= tau;
+    b[5] += if b[5] > 0.0 { -tau } else { tau };
+    let cfg = PlanConfig { start: Some([a, b]), ..PlanConfig::default() };
+    let plan = plan_dual(&scene(), &grasps(), [None, None], &cfg).unwrap();
+    let t = &*plan.trajectory;
+    let start = t.segments()[0].first();
+    let goal = t.goal().unwrap();
+    assert_eq!(start[0], a[0]);
+    for j in 0..12 {
+        assert!((goal[j] - start[j]).abs() < std::f64::consts::PI, "joint {j} moves {} rad", goal[j] - start[j]);
+    }
+    let home_plan = plan_dual(&scene(), &grasps(), [None, None], &PlanConfig::default()).unwrap();
+    assert!((t.duration() - home_plan.trajectory.duration()).abs() < 0.05);
+}

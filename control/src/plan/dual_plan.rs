@@ -217,8 +217,12 @@ fn peak_speeds(t: &DualTrajectory, i: usize) -> [f64; 12] {
 /// Plan a dual grasp (`X_WT[i]` is grasp i's TCP pose; `named` arms from the JSON).
 pub fn plan_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId>; 2], cfg: &PlanConfig) -> Result<DualPlan, PlanError> {
     validate(cfg)?;
-    // Step 1.
-    let reach = assess_dual(scene, X_WT, named, &cfg.reach);
+    // Step 1 (IK solutions wrapped toward where the arms start).
+    let mut reach_cfg = cfg.reach;
+    if cfg.start.is_some() {
+        reach_cfg.reference = cfg.start;
+    }
+    let reach = assess_dual(scene, X_WT, named, &reach_cfg);
     let Some(paths) = reach.paths.clone() else { return Err(PlanError::Unreachable(Box::new(reach))) };
     // Per arm (a, b): approach path and grasp pose.
     let mut path_q: [Vec<Joints>; 2] = [vec![], vec![]];

@@ -3,8 +3,9 @@
 //! Steps per grasp (pure function, no I/O):
 //! 1. `assign_arms`: the grasp's arm.
 //! 2. `candidate_solutions`: every analytic IK solution within limits, each
-//!    shifted by ±2π to the equivalent nearest the arm's home configuration, sorted
-//!    by joint distance to home (the least contorted first).
+//!    shifted by ±2π to the equivalent nearest the arm's reference configuration
+//!    (where it is now; home by default), sorted by joint distance to it (the
+//!    shortest, least contorted move first).
 //! 3. `track_approach`: from the grasp back to the pre-grasp (default 0.15 m along
 //!    -z of the TCP) in equal Cartesian steps, at each step the IK solution nearest
 //!    to the previous one; a joint jump larger than `max_joint_step` is a branch
@@ -32,11 +33,14 @@ pub struct ReachConfig {
     pub pregrasp_distance: f64,
     pub approach_steps: usize,
     pub max_joint_step: f64,
+    /// Reference configurations of arm a and arm b that IK solutions are wrapped
+    /// toward and ranked by (the arms' current joints); `None`: the home poses.
+    pub reference: Option<[Joints; 2]>,
 }
 
 impl Default for ReachConfig {
     fn default() -> Self {
-        ReachConfig { r: 1.5, phi: std::f64::consts::FRAC_PI_2, w_pos: 0.5, w_ang: 0.5, pregrasp_distance: 0.15, approach_steps: 10, max_joint_step: 0.35 }
+        ReachConfig { r: 1.5, phi: std::f64::consts::FRAC_PI_2, w_pos: 0.5, w_ang: 0.5, pregrasp_distance: 0.15, approach_steps: 10, max_joint_step: 0.35, reference: None }
     }
 }
 
@@ -99,10 +103,10 @@ fn joint_distance(a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max) + 1e-3 * (0..6).map(|i| (a[i] - b[i]).abs()).sum::<f64>()
 }
 
-/// Step 2.
-pub fn candidate_solutions(arm: ArmId, X_WT: &Isometry3<f64>) -> (IkStatus, Vec<Joints>) {
+/// Step 2 (`reference`: the configuration to wrap toward and rank by).
+pub fn candidate_solutions(arm: ArmId, X_WT: &Isometry3<f64>, reference: &Joints) -> (IkStatus, Vec<Joints>) {
     let res = ik_tcp_world(arm, X_WT);
-    let h = home(arm);
+    let h = *reference;
     let mut c: Vec<Joints> = res.solutions.iter().filter_map(|q| UR10_LIMITS.nearest_equivalent(q, &h)).collect();
     c.sort_by(|a, b| joint_distance(a, &h).total_cmp(&joint_distance(b, &h)));
     (res.status, c)
@@ -177,7 +181,8 @@ pub fn assess_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<Arm
     let mut survivors: Vec<Vec<ApproachPath>> = Vec::new();
     for i in 0..2 {
         let (dist, ang) = grasp_terms(&p[i], &b[i], &z[i]);
-        let (ik_status, cands) = candidate_solutions(arms[i], &X_WT[i]);
+        let reference = cfg.reference.map(|r| r[arm_index(arms[i])]).unwrap_or_else(|| home(arms[i]));
+        let (ik_status, cands) = candidate_solutions(arms[i], &X_WT[i], &reference);
         let mut status = if cands.is_empty() { Some(GraspStatus::NoIk { ik_status }) } else { None };
         let mut ok = Vec::new();
         for q in &cands {
