@@ -1,1 +1,3 @@
 //! Simulated depth cameras, Bullet physics of the lift, episodes and the benchmark.
+pub mod camera;
+pub mod scene;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd_chair;
+mod cmd_render;
 
 #[derive(Parser)]
 #[command(name = "chairlift-sim", version, about = "chairlift simulator: procedural chairs, depth cameras, physics episodes")]
@@ -18,12 +19,15 @@ struct Cli {
 enum Command {
     /// Generate one procedural chair: mesh (OBJ or PLY), optional PNG picture.
     Chair(cmd_chair::Args),
+    /// Render both depth cameras' frames of one chair on the floor: 16-bit depth PNGs, world-frame PLYs, cameras.json.
+    Render(cmd_render::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Chair(args) => cmd_chair::run(args),
+        Command::Render(args) => cmd_render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
