@@ -5,3 +5,4 @@ pub mod analysis;
 pub mod gripper;
 pub mod hypothesis;
 pub mod synthesis;
+pub mod transfer;

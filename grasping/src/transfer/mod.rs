@@ -1,0 +1,18 @@
+//! Grasp transfer from a template onto an observed chair (DESIGN.md section 3,
+//! steps 11-12).
+//!
+//! - [`warp`]: F(z) from a registration's template correspondences (the paper's
+//!   kernel-weighted mean displacement, and the first-order version that is
+//!   exact for affine deformations; the default).
+//! - [`orientation`]: frames by `L(r) = F(alpha r + p) - F(p)` and Gram-Schmidt
+//!   with z first; contact normals by the inverse-transpose Jacobian.
+//! - [`reconstruct`]: the observed chair's mesh as the template mesh warped by
+//!   F, and its distance to a true surface.
+
+pub mod orientation;
+pub mod reconstruct;
+pub mod warp;
+
+pub use orientation::{transfer_contact, transfer_pose, transfer_rotation, TransferError};
+pub use reconstruct::{mean_distance_to_mesh, warp_mesh};
+pub use warp::{Warp, WarpError, WarpOrder};
