@@ -22,8 +22,11 @@ pub fn grasp_pose(g: &lcmtypes::Grasp) -> Result<(Isometry3<f64>, Option<ArmId>)
     Ok((a.pose()?, arm))
 }
 
+/// TCP poses of both grasps and the arms they name.
+pub type DualPoses = ([Isometry3<f64>; 2], [Option<ArmId>; 2]);
+
 /// Both grasps of a `dual_grasp_t`.
-pub fn dual_grasp_poses(d: &lcmtypes::DualGrasp) -> Result<([Isometry3<f64>; 2], [Option<ArmId>; 2]), String> {
+pub fn dual_grasp_poses(d: &lcmtypes::DualGrasp) -> Result<DualPoses, String> {
     let (x0, a0) = grasp_pose(&d.arms[0]).map_err(|e| format!("grasp 0: {e}"))?;
     let (x1, a1) = grasp_pose(&d.arms[1]).map_err(|e| format!("grasp 1: {e}"))?;
     Ok(([x0, x1], [a0, a1]))

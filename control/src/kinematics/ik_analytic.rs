@@ -103,7 +103,8 @@ pub fn solve_ik_into(p: &UrParams, t: &Matrix4<f64>, out: &mut [Joints; 8]) -> (
     if t.iter().any(|v| !v.is_finite()) {
         return (0, IkStatus::InvalidPose);
     }
-    let (d1, a2, a3, d4, d5, d6) = (p.d1, p.a2, p.a3, p.d4, p.d5, p.d6);
+    // d1 and d5 enter through T_01 and T_45.
+    let (a2, a3, d4, d6) = (p.a2, p.a3, p.d4, p.d6);
     // Step 1: shoulder pan.
     let p05x = t[(0, 3)] - d6 * t[(0, 2)];
     let p05y = t[(1, 3)] - d6 * t[(1, 2)];
@@ -117,7 +118,6 @@ pub fn solve_ik_into(p: &UrParams, t: &Matrix4<f64>, out: &mut [Joints; 8]) -> (
     let mut n = 0usize;
     let mut wrist_singular = false;
     let mut elbow_singular = false;
-    let mut any_q5 = false;
     for (i1, &q1) in q1s.iter().enumerate() {
         if i1 == 1 && (q1 - q1s[0]).abs() < 1e-12 {
             continue; // on the cylinder: both branches coincide
@@ -127,7 +127,6 @@ pub fn solve_ik_into(p: &UrParams, t: &Matrix4<f64>, out: &mut [Joints; 8]) -> (
         let Some(c5) = clamp_unit((t[(0, 3)] * s1 - t[(1, 3)] * c1 - d4) / d6) else {
             continue;
         };
-        any_q5 = true;
         let a5 = c5.acos();
         for (i5, q5) in [a5, -a5].into_iter().enumerate() {
             if i5 == 1 && a5.abs() < 1e-15 {
@@ -168,10 +167,9 @@ pub fn solve_ik_into(p: &UrParams, t: &Matrix4<f64>, out: &mut [Joints; 8]) -> (
             }
         }
     }
-    let _ = d1; // d1 enters through T_01
-    let _ = d5; // d5 enters through T_45
     if n == 0 {
-        return (0, if any_q5 { IkStatus::Unreachable } else { IkStatus::Unreachable });
+        // Either no wrist-2 angle (|cos q5| > 1) or no elbow angle (|cos q3| > 1).
+        return (0, IkStatus::Unreachable);
     }
     let status = if wrist_singular {
         IkStatus::WristSingular

@@ -29,7 +29,7 @@ fn case() -> impl Strategy<Value = Case> {
             let mut cur = start;
             let mut segments = Vec::new();
             for (steps, hold) in segs {
-                if steps.len() < 1 {
+                if steps.is_empty() {
                     segments.push((vec![], hold));
                     continue;
                 }
