@@ -6,3 +6,7 @@ pub mod gripper;
 pub mod hypothesis;
 pub mod synthesis;
 pub mod transfer;
+pub mod database;
+pub mod build;
+pub mod picture;
+pub mod cli;

@@ -46,7 +46,7 @@ pub enum SampleOutcome {
 }
 
 /// Counts over all samples (they partition `samples`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct SampleCounts {
     pub samples: usize,
     pub accepted: usize,

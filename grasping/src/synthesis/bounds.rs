@@ -6,13 +6,25 @@
 //! projection, so
 //!
 //! ```text
-//! v1 <= vol3(conv(forces of a ∪ b)) * vol3(conv(torques of a ∪ b))      (level 1, two 3-D hulls)
+//! v1 <= vol3(conv(forces of a ∪ b)) * vol3(conv(torques of a ∪ b))
 //!    <= vol3(ball of radius sqrt(1 + mu^2)) * vol3(bbox(torques of a ∪ b))  (level 0, a few flops)
 //! ```
 //!
 //! since every pyramid edge force has length sqrt(1 + mu^2) and a hull lies in
 //! its bounding box (the union's box is the box of the two per-hypothesis boxes).
-//! Both bounds are valid for every pair, so pruning with them never changes the result.
+//!
+//! The product bound ignores that torque is nearly a linear function of force
+//! (tau = [d]x f / r), and measured 50-6000x above v1. The shear
+//! (f, tau) -> (f, tau - M f) has determinant 1 and keeps volumes, so the same
+//! argument in sheared coordinates gives, for any 3x3 M,
+//!
+//! ```text
+//! v1 <= vol3(conv(f)) * vol3(conv(tau - M f))     and symmetrically   vol3(conv(tau)) * vol3(conv(f - N tau))
+//! ```
+//!
+//! Level 1 takes the least-squares M (and N) over the pair's 32 wrenches and the
+//! smaller of the two products (three or four 3-D hulls): measured 4-12x above v1.
+//! All bounds are valid for every pair, so pruning with them never changes the result.
 
 use nalgebra::{Point3, Vector3};
 
@@ -53,13 +65,33 @@ pub fn v1_bound_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: 
     force_ball * e.x * e.y * e.z
 }
 
-/// Level-1 bound on v1 of the pair (a, b).
-pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
-    let f = hull_volume_3d(a.forces.iter().chain(b.forces.iter()));
-    if f == 0.0 {
+/// Least-squares M with y ~ M x over the point pairs (None if x is degenerate).
+fn fit_linear(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> Option<nalgebra::Matrix3<f64>> {
+    let mut xx = nalgebra::Matrix3::zeros();
+    let mut yx = nalgebra::Matrix3::zeros();
+    for (a, b) in x.iter().zip(y) {
+        xx += a * a.transpose();
+        yx += b * a.transpose();
+    }
+    xx.try_inverse().map(|inv| yx * inv)
+}
+
+/// vol3(conv(x)) * vol3(conv(y - M x)) with the least-squares M (any M is valid).
+fn sheared_product(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> f64 {
+    let vx = hull_volume_3d(x.iter());
+    if vx == 0.0 {
         return 0.0;
     }
-    f * hull_volume_3d(a.torques.iter().chain(b.torques.iter()))
+    let m = fit_linear(x, y).unwrap_or_else(nalgebra::Matrix3::zeros);
+    let r: Vec<Vector3<f64>> = x.iter().zip(y).map(|(a, b)| b - m * a).collect();
+    vx * hull_volume_3d(r.iter())
+}
+
+/// Level-1 bound on v1 of the pair (a, b): the smaller sheared fibre product.
+pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
+    let f: Vec<Vector3<f64>> = a.forces.iter().chain(b.forces.iter()).cloned().collect();
+    let t: Vec<Vector3<f64>> = a.torques.iter().chain(b.torques.iter()).cloned().collect();
+    sheared_product(&f, &t).min(sheared_product(&t, &f))
 }
 
 /// Volume of the 3-D convex hull of the points (0 for a flat set).
@@ -115,7 +147,7 @@ mod tests {
         }
     }
 
-    /// The bounds are upper bounds of the true v1 and ordered level1 <= level0.
+    /// Both bounds are upper bounds of the true v1.
     #[test]
     fn bounds_dominate_the_true_volume() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -130,7 +162,7 @@ mod tests {
             let l1 = v1_bound_hulls(&a, &b);
             let l0 = v1_bound_box(&a, &b, ball);
             assert!(v1 <= l1 * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level1 {l1}");
-            assert!(l1 <= l0 * (1.0 + 1e-9) + 1e-15, "level1 {l1} > level0 {l0}");
+            assert!(v1 <= l0 * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level0 {l0}");
             if v1 > 0.0 {
                 positive += 1;
             }

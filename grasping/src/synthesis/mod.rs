@@ -32,11 +32,16 @@ pub struct SynthesisParams {
     pub nms: NmsParams,
     /// How many dual grasps to keep (M).
     pub max_grasps: usize,
+    /// Optional cap on exact pair evaluations (6-D hulls). None (default): the
+    /// result is exactly the exhaustive one. With a cap the search stops early and
+    /// reports `exact = false`.
+    #[serde(default)]
+    pub max_evaluations: Option<usize>,
 }
 
 impl Default for SynthesisParams {
     fn default() -> Self {
-        SynthesisParams { w_v1: 1.0, w_dist: 0.5, min_z: 0.2, nms: NmsParams::default(), max_grasps: 50 }
+        SynthesisParams { w_v1: 1.0, w_dist: 0.5, min_z: 0.2, nms: NmsParams::default(), max_grasps: 50, max_evaluations: None }
     }
 }
 

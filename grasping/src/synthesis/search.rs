@@ -29,7 +29,7 @@ use crate::hypothesis::collision::grippers_collide;
 use crate::hypothesis::GraspHypothesis;
 
 /// What the synthesis did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct SynthesisStats {
     /// Hypotheses given / with TCP z >= min_z.
     pub hypotheses: usize,
@@ -47,6 +47,8 @@ pub struct SynthesisStats {
     /// Valid pairs seen in Q order and suppressed by NMS before the M-th was kept.
     pub suppressed: usize,
     pub kept: usize,
+    /// True when the result is the exhaustive one (no evaluation budget ran out).
+    pub exact: bool,
 }
 
 struct Prepared<'a> {
@@ -124,7 +126,7 @@ pub fn synthesize_exhaustive(
     let pairs: Vec<(u32, u32)> = (0..n as u32).flat_map(|i| (i + 1..n as u32).map(move |j| (i, j))).collect();
     let results: Vec<(u32, u32, Exact)> =
         pairs.par_iter().map(|&(i, j)| (i, j, evaluate_exact(&p, i as usize, j as usize, gripper, params, d_bbox))).collect();
-    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: pairs.len(), pairs_evaluated: pairs.len(), ..Default::default() };
+    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: pairs.len(), pairs_evaluated: pairs.len(), exact: true, ..Default::default() };
     let mut valid: Vec<(f64, u32, u32, f64, f64)> = Vec::new();
     for (i, j, e) in results {
         match e {
@@ -216,13 +218,27 @@ pub fn synthesize(
             })
         })
         .collect();
-    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: stream.len(), ..Default::default() };
+    let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: stream.len(), exact: true, ..Default::default() };
     stream.par_sort_unstable_by(|a, b| b.cmp(a));
     let mut next = 0usize; // stream[next..] not yet in the heap, in descending order
     let mut heap: BinaryHeap<Item> = BinaryHeap::new();
     let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
     let batch_size = 32 * rayon::current_num_threads().max(1);
+    let budget = params.max_evaluations.unwrap_or(usize::MAX);
     'search: loop {
+        if stats.pairs_evaluated >= budget {
+            // Budget spent: the order is no longer guaranteed exact. Offer the pairs
+            // already evaluated, best first, and stop.
+            stats.exact = false;
+            let mut rest: Vec<Item> = std::mem::take(&mut heap).into_iter().filter(|it| it.level == Level::Exact).collect();
+            rest.sort_by(|a, b| b.cmp(a));
+            for item in rest {
+                if nms.offer(dual(&p, item.i as usize, item.j as usize, item.value, item.v1, item.epsilon)) {
+                    break;
+                }
+            }
+            break;
+        }
         // pop the top item from the union of the sorted stream and the heap
         let pop = |heap: &mut BinaryHeap<Item>, next: &mut usize| -> Option<Item> {
             match (stream.get(*next), heap.peek()) {
@@ -268,7 +284,7 @@ pub fn synthesize(
                 match it.level {
                     Level::Box => {
                         let value = params.w_v1 * v1_bound_hulls(&p.wrenches[i], &p.wrenches[j]) + dist_term(&p, i, j, params, d_bbox);
-                        Refined::Bound(Item { value, level: Level::Hulls, ..*it })
+                        Refined::Bound(Item { value: value.min(it.value), level: Level::Hulls, ..*it })
                     }
                     _ => match evaluate_exact(&p, i, j, gripper, params, d_bbox) {
                         Exact::Valid { q, v1, epsilon } => Refined::Valid(Item { value: q, level: Level::Exact, v1, epsilon, ..*it }),

@@ -1,0 +1,185 @@
+//! The offline pipeline from a template chair to a database template
+//! (DESIGN.md §3 steps 1-7), with a time per stage.
+
+use std::time::Instant;
+
+use nalgebra::Point3;
+
+use crate::analysis::ContactModel;
+use crate::database::{StoredCloud, StoredMesh, Template};
+use crate::gripper::GripperParams;
+use crate::hypothesis::{sample_hypotheses, AntipodalParams, ChairCollider, OrientedCloud, SampleCounts};
+use crate::synthesis::{synthesize, SynthesisParams, SynthesisStats};
+
+/// Density used for the centre of mass of procedural chairs (wood, kg/m^3).
+pub const CHAIR_DENSITY: f64 = 600.0;
+
+/// Options of one build.
+#[derive(Debug, Clone)]
+pub struct BuildOptions {
+    /// Trials run through Algorithm 1 (the paper: 10,000).
+    pub samples: usize,
+    /// Size of the oriented cloud the neighbourhood queries search (>= samples).
+    pub cloud_points: usize,
+    pub seed: u64,
+    pub mu: f64,
+    pub gripper: GripperParams,
+    pub sampler: AntipodalParams,
+    pub synthesis: SynthesisParams,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions {
+            samples: 10_000,
+            cloud_points: 20_000,
+            seed: 0,
+            mu: 0.8,
+            gripper: GripperParams::robotiq_2f140(),
+            sampler: AntipodalParams::default(),
+            synthesis: SynthesisParams::default(),
+        }
+    }
+}
+
+/// Why a build failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error("invalid parameter: {0}")]
+    Parameter(String),
+    #[error("{name}: {message}")]
+    Mesh { name: String, message: String },
+}
+
+/// Seconds per stage.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct StageSeconds {
+    pub surface_sampling: f64,
+    pub hypotheses: f64,
+    pub synthesis: f64,
+    pub template_cloud: f64,
+    pub total: f64,
+}
+
+/// What a build reports.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct BuildReport {
+    pub counts: SampleCounts,
+    pub synthesis: SynthesisStats,
+    pub seconds: StageSeconds,
+}
+
+/// Progress hooks (called from worker threads).
+pub struct Progress<'a> {
+    pub samples_done: &'a (dyn Fn(u64) + Sync),
+    pub kept: &'a (dyn Fn(usize) + Sync),
+}
+
+/// Centre of mass of a surface mesh taken as a thin shell (area-weighted
+/// triangle centroids): used for `--mesh` inputs whose solid is unreliable.
+pub fn shell_centroid(mesh: &geometry::TriMesh) -> Option<Point3<f64>> {
+    let mut acc = nalgebra::Vector3::zeros();
+    let mut area = 0.0;
+    for t in 0..mesh.triangles.len() {
+        let [a, b, c] = mesh.triangle(t);
+        let w = mesh.triangle_area(t);
+        acc += w * (a.coords + b.coords + c.coords) / 3.0;
+        area += w;
+    }
+    (area > 0.0).then(|| Point3::from(acc / area))
+}
+
+/// Voxel-downsample the cloud to between 300 and 500 points (bisection on the voxel size).
+pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
+    if cloud.points.len() <= 500 {
+        return cloud.clone();
+    }
+    let (mut lo, mut hi) = (1e-4, 1.0);
+    let mut best = geometry::voxel::voxel_downsample(cloud, hi);
+    for _ in 0..40 {
+        let mid = (lo * hi as f64).sqrt();
+        let c = geometry::voxel::voxel_downsample(cloud, mid);
+        let n = c.points.len();
+        if (300..=500).contains(&n) {
+            return c;
+        }
+        if n > 500 {
+            lo = mid;
+        } else {
+            hi = mid;
+            best = c;
+        }
+    }
+    best
+}
+
+/// Build one template from a mesh (`name` names it in errors and in the database).
+pub fn build_template(
+    name: &str,
+    source: &str,
+    mesh: &geometry::TriMesh,
+    com: Point3<f64>,
+    opts: &BuildOptions,
+    progress: &Progress,
+) -> Result<(Template, BuildReport), BuildError> {
+    let t0 = Instant::now();
+    opts.gripper.validate().map_err(BuildError::Parameter)?;
+    opts.sampler.validate().map_err(BuildError::Parameter)?;
+    opts.synthesis.validate().map_err(BuildError::Parameter)?;
+    if opts.samples == 0 {
+        return Err(BuildError::Parameter("--samples must be at least 1".into()));
+    }
+    if !(opts.mu.is_finite() && opts.mu >= 0.0) {
+        return Err(BuildError::Parameter(format!("mu = {} must be a non-negative number", opts.mu)));
+    }
+    let mesh_err = |message: String| BuildError::Mesh { name: name.to_string(), message };
+    if mesh.triangles.is_empty() {
+        return Err(mesh_err("mesh has no triangles".into()));
+    }
+    let r = mesh.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
+    if !(r.is_finite() && r > 0.0) {
+        return Err(mesh_err("mesh has no extent around its centre of mass".into()));
+    }
+    let (lo, hi) = mesh.aabb();
+    let d_bbox = (hi - lo).norm();
+
+    // 1. oriented surface samples
+    let cloud = geometry::sampling::sample_surface(mesh, opts.samples.max(opts.cloud_points), opts.seed);
+    let normals = cloud.normals.clone().unwrap_or_default();
+    if cloud.points.is_empty() {
+        return Err(mesh_err("surface sampling produced no points (zero area?)".into()));
+    }
+    let oriented = OrientedCloud::new(cloud.points.clone(), normals).map_err(mesh_err)?;
+    let collider = ChairCollider::new(mesh).map_err(|e| mesh_err(e.to_string()))?;
+    let t1 = Instant::now();
+
+    // 2-4. hypotheses
+    let (hyps, counts) = sample_hypotheses(&oriented, opts.samples, &opts.sampler, &opts.gripper, &collider, progress.samples_done);
+    let t2 = Instant::now();
+
+    // 5-6. analysis and synthesis
+    let model = ContactModel { mu: opts.mu, com, r };
+    let (grasps, syn) = synthesize(&hyps, &model, &opts.gripper, &opts.synthesis, d_bbox, progress.kept);
+    let t3 = Instant::now();
+
+    // 7. template cloud for registration
+    let small = template_cloud(&cloud);
+    let t4 = Instant::now();
+
+    let template = Template {
+        name: name.to_string(),
+        source: source.to_string(),
+        mesh: StoredMesh { vertices: mesh.vertices.clone(), triangles: mesh.triangles.clone() },
+        cloud: StoredCloud { normals: small.normals.clone().unwrap_or_else(|| vec![nalgebra::Vector3::z(); small.points.len()]), points: small.points },
+        gripper: opts.gripper,
+        contact_model: model,
+        sampler: opts.sampler,
+        synthesis: opts.synthesis,
+        counts,
+        seed: opts.seed,
+        grasps,
+    };
+    let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
+    let seconds = StageSeconds { surface_sampling: s(t0, t1), hypotheses: s(t1, t2), synthesis: s(t2, t3), template_cloud: s(t3, t4), total: s(t0, t4) };
+    Ok((template, BuildReport { counts, synthesis: syn, seconds }))
+}

@@ -1,0 +1,24 @@
+//! The command layer of `chairlift-grasping` (the binary's `main.rs` only parses
+//! and dispatches): one module per subcommand, plus the JSON shapes of
+//! DESIGN.md §6 shared with `detect`.
+
+pub mod build_db;
+pub mod json;
+pub mod sample;
+pub mod show_db;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+
+/// A progress bar on stderr, hidden unless stderr is a terminal.
+pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({elapsed})") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}

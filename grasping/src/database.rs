@@ -1,0 +1,238 @@
+//! The grasp database file (DESIGN.md §3 step 7).
+//!
+//! One self-describing, versioned file holding one or more templates:
+//!
+//! ```text
+//! offset  size  content
+//! 0       8     magic  "CLGRASP\n"  (refuses foreign files)
+//! 8       4     format version, u32 little-endian (this code: 1)
+//! 12      8     payload length in bytes, u64 little-endian
+//! 20      n     payload: UTF-8 JSON {"format": "chairlift-grasp-database",
+//!               "version": 1, "templates": [Template, ...]} (field names below)
+//! 20+n    4     CRC-32 (IEEE) of bytes 0 .. 20+n, u32 little-endian
+//! ```
+//!
+//! A `Template` holds its name, the mesh (vertices, triangles), the voxel-
+//! downsampled template cloud with normals (300-500 points, for online
+//! registration), the gripper parameters, the contact model (mu, com, r), the
+//! sampler and synthesis parameters, the sampling counts and the ranked dual
+//! grasps with contacts and metrics. JSON keeps the payload readable with any
+//! tool (`tail -c +21 db | head -c -4 | jq`). Files are written to a temporary
+//! file and renamed, so a failed write leaves no partial database.
+
+use std::io::Write;
+use std::path::Path;
+
+use nalgebra::{Point3, Vector3};
+
+use crate::analysis::ContactModel;
+use crate::gripper::GripperParams;
+use crate::hypothesis::{AntipodalParams, SampleCounts};
+use crate::synthesis::{DualGrasp, SynthesisParams};
+
+pub const MAGIC: &[u8; 8] = b"CLGRASP\n";
+pub const FORMAT_VERSION: u32 = 1;
+const FORMAT_NAME: &str = "chairlift-grasp-database";
+const HEADER: usize = 20;
+
+/// Why a database could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum DatabaseError {
+    #[error("{path}: cannot read or write: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("{path}: not a chairlift grasp database (bad magic bytes)")]
+    Foreign { path: String },
+    #[error("{path}: database format version {found} is not supported (this build reads version {FORMAT_VERSION})")]
+    Version { path: String, found: u32 },
+    #[error("{path}: truncated database ({len} bytes, header says {expected})")]
+    Truncated { path: String, len: usize, expected: usize },
+    #[error("{path}: corrupt database (CRC-32 {found:08x}, expected {expected:08x})")]
+    Checksum { path: String, found: u32, expected: u32 },
+    #[error("{path}: malformed database payload: {message}")]
+    Malformed { path: String, message: String },
+}
+
+/// Mesh as stored.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StoredMesh {
+    pub vertices: Vec<Point3<f64>>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Oriented cloud as stored.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StoredCloud {
+    pub points: Vec<Point3<f64>>,
+    pub normals: Vec<Vector3<f64>>,
+}
+
+/// One template chair with its ranked dual grasps.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Template {
+    pub name: String,
+    /// Where the template came from (`dining:0` or a mesh path).
+    pub source: String,
+    pub mesh: StoredMesh,
+    pub cloud: StoredCloud,
+    pub gripper: GripperParams,
+    pub contact_model: ContactModel,
+    pub sampler: AntipodalParams,
+    pub synthesis: SynthesisParams,
+    pub counts: SampleCounts,
+    pub seed: u64,
+    pub grasps: Vec<DualGrasp>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Payload {
+    format: String,
+    version: u32,
+    templates: Vec<Template>,
+}
+
+/// Encode templates into the file format.
+pub fn encode(templates: &[Template]) -> Vec<u8> {
+    #[derive(serde::Serialize)]
+    struct PayloadRef<'a> {
+        format: &'a str,
+        version: u32,
+        templates: &'a [Template],
+    }
+    let json = serde_json::to_vec(&PayloadRef { format: FORMAT_NAME, version: FORMAT_VERSION, templates })
+        .expect("templates serialise to JSON");
+    let mut out = Vec::with_capacity(HEADER + json.len() + 4);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&json);
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
+/// Decode a file's bytes; `path` only names the input in errors.
+pub fn decode(bytes: &[u8], path: &str) -> Result<Vec<Template>, DatabaseError> {
+    let path = path.to_string();
+    if bytes.len() < 8 || &bytes[..8] != MAGIC {
+        return Err(DatabaseError::Foreign { path });
+    }
+    if bytes.len() < HEADER {
+        return Err(DatabaseError::Truncated { path, len: bytes.len(), expected: HEADER + 4 });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(DatabaseError::Version { path, found: version });
+    }
+    let n = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+    let expected = (n as usize).saturating_add(HEADER + 4);
+    if n > bytes.len() as u64 || bytes.len() != expected {
+        return Err(DatabaseError::Truncated { path, len: bytes.len(), expected });
+    }
+    let body = &bytes[..HEADER + n as usize];
+    let stored = u32::from_le_bytes(bytes[HEADER + n as usize..].try_into().expect("4 bytes"));
+    let crc = crc32fast::hash(body);
+    if crc != stored {
+        return Err(DatabaseError::Checksum { path, found: crc, expected: stored });
+    }
+    let payload: Payload = serde_json::from_slice(&body[HEADER..]).map_err(|e| DatabaseError::Malformed { path: path.clone(), message: e.to_string() })?;
+    if payload.format != FORMAT_NAME || payload.version != FORMAT_VERSION {
+        return Err(DatabaseError::Malformed { path, message: format!("payload says format {:?} version {}", payload.format, payload.version) });
+    }
+    for t in &payload.templates {
+        let nv = t.mesh.vertices.len() as u32;
+        if t.mesh.triangles.iter().any(|tri| tri.iter().any(|&v| v >= nv)) {
+            return Err(DatabaseError::Malformed { path, message: format!("template {:?}: triangle index out of range", t.name) });
+        }
+        if t.cloud.points.len() != t.cloud.normals.len() {
+            return Err(DatabaseError::Malformed { path, message: format!("template {:?}: {} cloud points but {} normals", t.name, t.cloud.points.len(), t.cloud.normals.len()) });
+        }
+    }
+    Ok(payload.templates)
+}
+
+/// Load a database file.
+pub fn load(path: impl AsRef<Path>) -> Result<Vec<Template>, DatabaseError> {
+    let p = path.as_ref();
+    let name = p.display().to_string();
+    let bytes = std::fs::read(p).map_err(|source| DatabaseError::Io { path: name.clone(), source })?;
+    decode(&bytes, &name)
+}
+
+/// Write a database file atomically (temporary file in the same folder, then rename).
+pub fn save(path: impl AsRef<Path>, templates: &[Template]) -> Result<(), DatabaseError> {
+    let p = path.as_ref();
+    let name = p.display().to_string();
+    let io = |source| DatabaseError::Io { path: name.clone(), source };
+    let bytes = encode(templates);
+    let file_name = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "db".into());
+    let tmp = p.with_file_name(format!(".{file_name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(&bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, p)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Contact;
+    use crate::synthesis::ArmGrasp;
+    use nalgebra::Isometry3;
+
+    fn template(name: &str) -> Template {
+        let arm = ArmGrasp {
+            X_WG: Isometry3::translation(0.1, 0.2, 0.5),
+            contacts: [Contact { p: Point3::new(0.1, 0.2, 0.52), n: Vector3::z() }, Contact { p: Point3::new(0.1, 0.2, 0.48), n: -Vector3::z() }],
+            closed_y: [0.02, 0.02],
+        };
+        Template {
+            name: name.into(),
+            source: "dining:0".into(),
+            mesh: StoredMesh { vertices: vec![Point3::origin(), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)], triangles: vec![[0, 1, 2]] },
+            cloud: StoredCloud { points: vec![Point3::new(0.2, 0.2, 0.0)], normals: vec![Vector3::z()] },
+            gripper: GripperParams::robotiq_2f140(),
+            contact_model: ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.4), r: 0.7 },
+            sampler: AntipodalParams::default(),
+            synthesis: SynthesisParams::default(),
+            counts: SampleCounts { samples: 10, accepted: 3, rejected_constraints: 5, rejected_collision: 1, rejected_simulation: 1 },
+            seed: 4,
+            grasps: vec![DualGrasp { q: 0.4, v1: 0.01, epsilon: 0.05, arms: [arm.clone(), arm] }],
+        }
+    }
+
+    #[test]
+    fn round_trip_of_several_templates() {
+        let ts = vec![template("a"), template("b")];
+        let bytes = encode(&ts);
+        assert_eq!(decode(&bytes, "x").unwrap(), ts);
+        let dir = std::env::temp_dir().join(format!("grasping-db-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("db.cgdb");
+        save(&p, &ts).unwrap();
+        assert_eq!(load(&p).unwrap(), ts);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn corrupt_truncated_foreign_and_future_files_are_refused() {
+        let bytes = encode(&[template("a")]);
+        let mut flipped = bytes.clone();
+        flipped[40] ^= 0x01;
+        assert!(matches!(decode(&flipped, "x"), Err(DatabaseError::Checksum { .. })));
+        assert!(matches!(decode(&bytes[..bytes.len() - 3], "x"), Err(DatabaseError::Truncated { .. })));
+        assert!(matches!(decode(b"PK\x03\x04 a zip file, not ours", "x"), Err(DatabaseError::Foreign { .. })));
+        assert!(matches!(decode(b"", "x"), Err(DatabaseError::Foreign { .. })));
+        let mut future = bytes.clone();
+        future[8] = 9;
+        assert!(matches!(decode(&future, "x"), Err(DatabaseError::Version { found: 9, .. })));
+        let msg = decode(&flipped, "chairs.db").unwrap_err().to_string();
+        assert!(msg.contains("chairs.db") && msg.contains("corrupt"), "{msg}");
+    }
+}

@@ -1,0 +1,39 @@
+//! `chairlift-grasping`: thin dispatcher; each subcommand lives in `grasping::cli`.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use grasping::cli;
+
+#[derive(Parser)]
+#[command(name = "chairlift-grasping", version, about = "Grasp database of chair templates: sampling, dual-arm synthesis, inspection")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Oriented surface cloud of a mesh (PLY with normals).
+    Sample(cli::sample::SampleArgs),
+    /// Build (or --append to) a grasp database from a template chair.
+    BuildDb(cli::build_db::BuildDbArgs),
+    /// Print (or draw) a grasp database.
+    ShowDb(cli::show_db::ShowDbArgs),
+}
+
+fn main() -> ExitCode {
+    let args = Cli::parse();
+    let result = match &args.command {
+        Command::Sample(a) => cli::sample::run(a),
+        Command::BuildDb(a) => cli::build_db::run(a),
+        Command::ShowDb(a) => cli::show_db::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
