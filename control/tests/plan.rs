@@ -6,6 +6,7 @@ use common::{box_chair, side_grasp};
 use control::collision::{ChairObstacle, Scene};
 use control::plan::dual_plan::tcp_poses;
 use control::plan::{plan_dual, PlanConfig, PlanError};
+use control::reach::{GraspStatus, Phase};
 use nalgebra::{Point3, Vector3};
 use stream_core::{Event, StreamState, Streamer};
 
@@ -13,7 +14,7 @@ fn grasps() -> [nalgebra::Isometry3<f64>; 2] {
     // The seat corner facing arm a and the -y edge near the back for arm b (its
     // corner is blocked by the backrest), approaching along the diagonal: a lift of
     // 0.3 m stays inside the UR10's reach (grasps on the seat's edge middles are
-    // reachable but cannot be lifted that far: the plan says LiftNoIk).
+    // reachable but cannot be lifted that far: status NoPath at the lift).
     [side_grasp(Point3::new(0.2, 0.2, 0.435), Vector3::new(-1.0, -1.0, 0.0)), side_grasp(Point3::new(-0.12, -0.20, 0.435), Vector3::new(1.0, 1.0, 0.0))]
 }
 
@@ -111,7 +112,12 @@ fn bad_parameters_and_unreachable_grasps_are_errors() {
     let deep = [side_grasp(Point3::new(0.10, 0.10, 0.435), Vector3::new(-1.0, -1.0, 0.0)), g[1]];
     assert!(matches!(plan_dual(&scene(), &deep, [None, None], &PlanConfig::default()), Err(PlanError::Unreachable(_))));
     let edges = [side_grasp(Point3::new(0.19, 0.0, 0.435), -Vector3::x()), side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y())];
-    assert!(matches!(plan_dual(&scene(), &edges, [None, None], &PlanConfig::default()), Err(PlanError::LiftNoIk { .. })));
+    match plan_dual(&scene(), &edges, [None, None], &PlanConfig::default()) {
+        Err(PlanError::Unreachable(r)) => {
+            assert!(r.grasps.iter().any(|g| g.status == GraspStatus::NoPath { phase: Phase::Lift }), "{:?}", r.grasps);
+        }
+        other => panic!("expected a lift rejection, got {other:?}"),
+    }
 }
 
 #[test]

@@ -18,7 +18,9 @@ fn scene_with(m: &TriMesh) -> Scene {
 #[test]
 fn box_chair_seat_edges_are_reachable_by_both_arms() {
     let scene = scene_with(&box_chair());
-    let cfg = ReachConfig::default();
+    // The paper's definition: grasp and approach only (these edge grasps are too far
+    // out to be lifted 0.3 m, checked at the end).
+    let cfg = ReachConfig { lift: None, ..ReachConfig::default() };
     // Arm a grasps the front edge (+x), arm b the -y side edge, 3 cm deep.
     let ga = side_grasp(Point3::new(0.19, 0.0, 0.435), -Vector3::x());
     let gb = side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y());
@@ -39,12 +41,16 @@ fn box_chair_seat_edges_are_reachable_by_both_arms() {
     let q = r.grasps[0].q.unwrap();
     let x = control::cell::fk_tcp_world(ArmId::A, &q);
     assert!((x.translation.vector - ga.translation.vector).norm() < 1e-9);
+    // With the default lift check (0.3 m up) arm a's edge grasp fails at the lift.
+    let r = assess_dual(&scene, &[ga, gb], [None, None], &ReachConfig::default());
+    assert!(!r.reachable);
+    assert_eq!(r.grasps[0].status, GraspStatus::NoPath { phase: control::reach::Phase::Lift });
 }
 
 #[test]
 fn statuses_name_the_obstacle() {
     let scene = scene_with(&box_chair());
-    let cfg = ReachConfig::default();
+    let cfg = ReachConfig { lift: None, ..ReachConfig::default() };
     let gb = side_grasp(Point3::new(0.0, -0.19, 0.435), Vector3::y());
     // Too deep: the palm face (7.5 cm behind the TCP) is inside the seat.
     let deep = side_grasp(Point3::new(0.12, 0.0, 0.435), -Vector3::x());
@@ -71,7 +77,7 @@ fn statuses_name_the_obstacle() {
 #[test]
 fn two_grippers_at_the_same_place_collide_with_each_other() {
     let scene = Scene::ur10_cell(None);
-    let cfg = ReachConfig::default();
+    let cfg = ReachConfig { lift: None, ..ReachConfig::default() };
     // Facing each other 1 cm apart: the pads overlap.
     let ga = side_grasp(Point3::new(0.005, 0.005, 0.45), Vector3::new(-1.0, -1.0, 0.0));
     let gb = side_grasp(Point3::new(-0.005, -0.005, 0.45), Vector3::new(1.0, 1.0, 0.0));
@@ -109,6 +115,7 @@ fn seat_rim_grasps(chair: &Chair) -> Vec<Isometry3<f64>> {
 
 #[test]
 fn every_procedural_chair_kind_has_a_dual_grasp_reachable_without_collision() {
+    // Default config: grasp, approach and the 0.3 m lift all feasible.
     let cfg = ReachConfig::default();
     for kind in ChairKind::ALL {
         let chair = Chair::generate(kind, 1);

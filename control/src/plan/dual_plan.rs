@@ -8,9 +8,9 @@
 //!    collisions at `transfer_checks` samples).
 //! 3. `approach_segment`: the tracked Cartesian straight line as spline knots.
 //! 4. `close_segment`: a hold with the gripper-close event for both grippers.
-//! 5. `lift_knots`: both TCPs moved by the same world displacement (default
-//!    +0.3 m in z) in equal steps, IK nearest to the previous knot on each arm (no
-//!    branch flips). Applying the same world translation to both TCPs keeps their
+//! 5. lift knots (tracked in step 1 by `track_lift`): both TCPs moved by the same
+//!    world displacement (default +0.3 m in z) in equal steps, IK nearest to the
+//!    previous knot on each arm (no branch flips), free of arm-arm collisions. Applying the same world translation to both TCPs keeps their
 //!    relative pose, as the closed chain arm-chair-arm requires; one 12-joint
 //!    segment with one time law makes the two arms move in lockstep.
 //! 6. The stream core time-parameterises every segment to the UR10 joint speed
@@ -19,9 +19,9 @@
 use crate::cell::{fk_tcp_world, home, ArmId};
 use crate::collision::Scene;
 use crate::kinematics::{Joints, UR10_LIMITS};
-use crate::reach::check::{nearest_solution, ReachConfig};
+use crate::reach::check::ReachConfig;
 use crate::reach::{assess_dual, DualReach};
-use nalgebra::{Isometry3, Translation3, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use stream_core::{CoreError, Event, Limits, Trajectory};
 
 /// 12 joints, ≤ 32 knots per segment, ≤ 8 segments.
@@ -70,10 +70,6 @@ pub enum PlanError {
     Unreachable(Box<DualReach>),
     #[error("move to pre-grasp: arm {arm} collides ({what}) at {fraction:.2} of the way")]
     TransferCollision { arm: String, what: String, fraction: f64 },
-    #[error("lift: arm {arm} has no IK without a branch flip at step {step}")]
-    LiftNoIk { arm: String, step: usize },
-    #[error("lift: collision ({0})")]
-    LiftCollision(String),
     #[error("stream core refused segment {segment}: {error:?}")]
     Core { segment: &'static str, error: CoreError },
 }
@@ -173,33 +169,6 @@ fn check_transfer(scene: &Scene, from: &[f64; 12], to: &[f64; 12], n: usize) -> 
     Ok(())
 }
 
-/// Step 5: lift knots for both arms (index by ArmId), starting at the grasp.
-fn lift_knots(scene: &Scene, X_grasp: &[Isometry3<f64>; 2], q_grasp: &[Joints; 2], cfg: &PlanConfig) -> Result<Vec<[f64; 12]>, PlanError> {
-    let n = cfg.lift_steps;
-    let mut knots = vec![join(&q_grasp[0], &q_grasp[1])];
-    let mut prev = *q_grasp;
-    for k in 1..=n {
-        let d = cfg.lift * (k as f64 / n as f64);
-        let mut next = prev;
-        for arm in ArmId::BOTH {
-            let i = idx(arm);
-            let X = Translation3::from(d) * X_grasp[i];
-            let q = nearest_solution(arm, &X, &prev[i]).ok_or(PlanError::LiftNoIk { arm: arm.name().into(), step: k })?;
-            if (0..6).any(|j| (q[j] - prev[i][j]).abs() > cfg.reach.max_joint_step) {
-                return Err(PlanError::LiftNoIk { arm: arm.name().into(), step: k });
-            }
-            next[i] = q;
-        }
-        // The chair moves with the grippers; the floor and the other arm stay.
-        if let Some(c) = scene.check_arms(&next[0], &next[1]) {
-            return Err(PlanError::LiftCollision(format!("{} with {:?} at step {k}", c.link, c.with)));
-        }
-        knots.push(join(&next[0], &next[1]));
-        prev = next;
-    }
-    Ok(knots)
-}
-
 /// Peak |q̇| per joint of segment `i`, from the streamed setpoints (every tick).
 fn peak_speeds(t: &DualTrajectory, i: usize) -> [f64; 12] {
     let seg = &t.segments[i];
@@ -217,8 +186,11 @@ fn peak_speeds(t: &DualTrajectory, i: usize) -> [f64; 12] {
 /// Plan a dual grasp (`X_WT[i]` is grasp i's TCP pose; `named` arms from the JSON).
 pub fn plan_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId>; 2], cfg: &PlanConfig) -> Result<DualPlan, PlanError> {
     validate(cfg)?;
-    // Step 1 (IK solutions wrapped toward where the arms start).
+    // Step 1 (IK solutions wrapped toward where the arms start; the lift checked
+    // with this plan's displacement).
     let mut reach_cfg = cfg.reach;
+    reach_cfg.lift = Some(cfg.lift);
+    reach_cfg.lift_steps = cfg.lift_steps;
     if cfg.start.is_some() {
         reach_cfg.reference = cfg.start;
     }
@@ -226,10 +198,12 @@ pub fn plan_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId
     let Some(paths) = reach.paths.clone() else { return Err(PlanError::Unreachable(Box::new(reach))) };
     // Per arm (a, b): approach path and grasp pose.
     let mut path_q: [Vec<Joints>; 2] = [vec![], vec![]];
+    let mut lift_q: [Vec<Joints>; 2] = [vec![], vec![]];
     let mut X_grasp = [Isometry3::identity(); 2];
     for (gi, p) in paths.iter().enumerate() {
         let i = idx(p.arm);
         path_q[i] = p.q.clone();
+        lift_q[i] = p.lift.clone();
         X_grasp[i] = X_WT[gi];
     }
     let h = cfg.start.unwrap_or([home(ArmId::A), home(ArmId::B)]);
@@ -249,9 +223,8 @@ pub fn plan_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId
     traj.push_move(&approach, Event::None).map_err(core("approach"))?;
     // Step 4.
     traj.push_hold(cfg.close_seconds, Event::GripperClose(0b11)).map_err(core("close"))?;
-    // Step 5.
-    let q_grasp = [*path_q[0].last().unwrap(), *path_q[1].last().unwrap()];
-    let lift = lift_knots(scene, &X_grasp, &q_grasp, cfg)?;
+    // Step 5: the lift tracked (and checked against the other arm) by step 1.
+    let lift: Vec<[f64; 12]> = (0..lift_q[0].len().min(lift_q[1].len())).map(|k| join(&lift_q[0][k], &lift_q[1][k])).collect();
     traj.push_move(&lift, Event::None).map_err(core("lift"))?;
     let names = ["move_to_pregrasp", "approach", "close", "lift"];
     let knots = [2, approach.len(), 1, lift.len()];

@@ -11,8 +11,12 @@
 //!    to the previous one; a joint jump larger than `max_joint_step` is a branch
 //!    flip (a singularity on the way) and rejects that candidate.
 //! 4. `check_static`: every path sample against the floor and the chair mesh.
-//! 5. pairs of surviving candidates of both arms, cheapest first, checked against
-//!    each other at every (simultaneous) path sample; the first free pair wins.
+//! 5. `track_lift` (unless `lift` is `None`): the lift after the grasp (default
+//!    0.3 m up in W) must have IK all along without a branch flip — what decides
+//!    in practice, since the chair is at the edge of the UR10's reach.
+//! 6. pairs of surviving candidates of both arms, cheapest first, checked against
+//!    each other at every (simultaneous) approach and lift sample; the first free
+//!    pair wins.
 //!
 //! The reported status of a rejected grasp is that of its best candidate (the
 //! first in step 2's order): why the most natural arm shape fails.
@@ -33,6 +37,11 @@ pub struct ReachConfig {
     pub pregrasp_distance: f64,
     pub approach_steps: usize,
     pub max_joint_step: f64,
+    /// World displacement of both TCPs after the grasp (the lift) that must be
+    /// feasible too — IK all along, no branch flip, no arm-arm collision — or
+    /// `None` to check the grasp and approach only (the paper's definition).
+    pub lift: Option<Vector3<f64>>,
+    pub lift_steps: usize,
     /// Reference configurations of arm a and arm b that IK solutions are wrapped
     /// toward and ranked by (the arms' current joints); `None`: the home poses.
     pub reference: Option<[Joints; 2]>,
@@ -40,7 +49,7 @@ pub struct ReachConfig {
 
 impl Default for ReachConfig {
     fn default() -> Self {
-        ReachConfig { r: 1.5, phi: std::f64::consts::FRAC_PI_2, w_pos: 0.5, w_ang: 0.5, pregrasp_distance: 0.15, approach_steps: 10, max_joint_step: 0.35, reference: None }
+        ReachConfig { r: 1.5, phi: std::f64::consts::FRAC_PI_2, w_pos: 0.5, w_ang: 0.5, pregrasp_distance: 0.15, approach_steps: 10, max_joint_step: 0.35, lift: Some(Vector3::new(0.0, 0.0, 0.3)), lift_steps: 15, reference: None }
     }
 }
 
@@ -50,6 +59,7 @@ pub enum Phase {
     Grasp,
     PreGrasp,
     Approach,
+    Lift,
 }
 
 /// Status of one grasp.
@@ -63,12 +73,14 @@ pub enum GraspStatus {
     Collision { phase: Phase, link: String, with: Obstacle },
 }
 
-/// The joint path of one arm from pre-grasp (index 0) to grasp (last).
+/// The joint path of one arm from pre-grasp (index 0) to grasp (last), and on
+/// from the grasp (`lift[0]` = grasp) through the lift when it was checked.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ApproachPath {
     pub arm: ArmId,
     pub q: Vec<Joints>,
     pub X_WT: Vec<Isometry3<f64>>,
+    pub lift: Vec<Joints>,
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -140,7 +152,24 @@ pub fn track_approach(arm: ArmId, X_WT: &Isometry3<f64>, q_grasp: &Joints, cfg: 
     }
     qs.reverse();
     xs.reverse();
-    Some(ApproachPath { arm, q: qs, X_WT: xs })
+    Some(ApproachPath { arm, q: qs, X_WT: xs, lift: vec![] })
+}
+
+/// The lift: the TCP translated by `d · k / n` in the world, k = 0..=n, IK nearest to
+/// the previous step; `None` on a missing IK or a branch flip.
+pub fn track_lift(arm: ArmId, X_WT: &Isometry3<f64>, q_grasp: &Joints, d: &Vector3<f64>, n: usize, max_step: f64) -> Option<Vec<Joints>> {
+    let n = n.max(1);
+    let mut qs = vec![*q_grasp];
+    for k in 1..=n {
+        let X = nalgebra::Translation3::from(d * (k as f64 / n as f64)) * X_WT;
+        let prev = *qs.last().unwrap();
+        let q = nearest_solution(arm, &X, &prev)?;
+        if (0..6).any(|i| (q[i] - prev[i]).abs() > max_step) {
+            return None;
+        }
+        qs.push(q);
+    }
+    Some(qs)
 }
 
 fn phase_of(k: usize, n: usize) -> Phase {
@@ -159,12 +188,17 @@ fn candidate_path(scene: &Scene, arm: ArmId, X_WT: &Isometry3<f64>, q: &Joints, 
     if let Some(Collision { link, with }) = scene.check_static(arm_index(arm), q) {
         return Err(GraspStatus::Collision { phase: Phase::Grasp, link, with });
     }
-    let path = track_approach(arm, X_WT, q, cfg).ok_or(GraspStatus::NoPath { phase: Phase::Approach })?;
+    let mut path = track_approach(arm, X_WT, q, cfg).ok_or(GraspStatus::NoPath { phase: Phase::Approach })?;
     let n = path.q.len() - 1;
     for (k, qk) in path.q.iter().enumerate().rev() {
         if let Some(Collision { link, with }) = scene.check_static(arm_index(arm), qk) {
             return Err(GraspStatus::Collision { phase: phase_of(k, n), link, with });
         }
+    }
+    if let Some(d) = cfg.lift {
+        // The chair moves with the gripper: only the floor matters (checked
+        // without the chair mesh).
+        path.lift = track_lift(arm, X_WT, q, &d, cfg.lift_steps, cfg.max_joint_step).ok_or(GraspStatus::NoPath { phase: Phase::Lift })?;
     }
     Ok(path)
 }
@@ -212,8 +246,10 @@ pub fn assess_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<Arm
         'outer: for pa in &survivors[0] {
             for pb in &survivors[1] {
                 let mut hit: Option<Collision> = None;
-                for k in (0..pa.q.len()).rev() {
-                    let (qa, qb) = if scene_order(0) == 0 { (&pa.q[k], &pb.q[k]) } else { (&pb.q[k], &pa.q[k]) };
+                let approach = (0..pa.q.len()).rev().map(|k| (&pa.q[k], &pb.q[k]));
+                let lift = (1..pa.lift.len().min(pb.lift.len())).map(|k| (&pa.lift[k], &pb.lift[k]));
+                for (q0, q1) in approach.chain(lift) {
+                    let (qa, qb) = if scene_order(0) == 0 { (q0, q1) } else { (q1, q0) };
                     if let Some(c) = scene.check_arms(qa, qb) {
                         hit = Some(c);
                         break;
