@@ -13,6 +13,12 @@ pub trait Message: Sized {
     const NAME: &'static str;
     /// Encode with the fingerprint in front, exactly as lcm-gen's encoders do.
     fn encode(&self) -> Vec<u8>;
+    /// Encode, or say which field makes the message unencodable (a count that does
+    /// not match its array, a string with a NUL byte). Processes on the bus use
+    /// this, so a bad message is an error to log, never a panic.
+    fn try_encode(&self) -> Result<Vec<u8>, EncodeError> {
+        Ok(self.encode())
+    }
     /// Decode a buffer that starts with the fingerprint.
     fn decode(buf: &[u8]) -> Result<Self, DecodeError>;
 }

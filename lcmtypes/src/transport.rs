@@ -92,6 +92,12 @@ pub enum BusError {
     BadChannel { channel: String, problem: String },
     #[error("message on {channel:?} is {len} bytes, more than LCM can carry")]
     TooLarge { channel: String, len: usize },
+    #[error("message for {channel:?} does not encode")]
+    Encode {
+        channel: String,
+        #[source]
+        source: crate::EncodeError,
+    },
     #[error("liblcm failed to publish on {channel:?}")]
     Publish { channel: String },
     #[error("liblcm refused the subscription to {channel:?}")]
@@ -236,6 +242,10 @@ fn channel_cstring(channel: &str) -> Result<CString, BusError> {
         .map_err(|_| BusError::BadChannel { channel: channel.into(), problem: "contains a NUL byte".into() })
 }
 
+fn encode_for<M: Message>(channel: &str, message: &M) -> Result<Vec<u8>, BusError> {
+    message.try_encode().map_err(|source| BusError::Encode { channel: channel.into(), source })
+}
+
 /// A cheap, cloneable, thread-safe handle that can only publish.
 #[derive(Clone)]
 pub struct Publisher {
@@ -249,7 +259,7 @@ impl Publisher {
     }
     /// Encodes and publishes a message.
     pub fn publish<M: Message>(&self, channel: &str, message: &M) -> Result<(), BusError> {
-        self.handle.publish(channel, &message.encode())
+        self.handle.publish(channel, &encode_for(channel, message)?)
     }
     /// The URL of the instance this publisher belongs to.
     pub fn url(&self) -> &str {
@@ -317,7 +327,7 @@ impl Lcm {
     }
 
     pub fn publish<M: Message>(&self, channel: &str, message: &M) -> Result<(), BusError> {
-        self.handle.publish(channel, &message.encode())
+        self.handle.publish(channel, &encode_for(channel, message)?)
     }
 
     /// Every message on a channel matching `channel_regex` (liblcm anchors it: `.*`

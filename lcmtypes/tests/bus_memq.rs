@@ -172,3 +172,19 @@ fn bad_urls_and_channels_are_clear_errors() {
     assert!(matches!(lcm.publish_raw("", b"x"), Err(BusError::BadChannel { .. })));
     assert!(matches!(lcm.publish_raw("A\0B", b"x"), Err(BusError::BadChannel { .. })));
 }
+
+#[test]
+fn unencodable_message_is_an_error_naming_the_field_not_a_panic() {
+    let lcm = Lcm::new("memq://").unwrap();
+    // A count that does not match its array: a programming error of the sender,
+    // which a process on the bus must get back as an error to log.
+    let cloud = lcmtypes::PointCloud { num_points: 3, ..Default::default() };
+    match lcm.publish("CLOUD", &cloud) {
+        Err(BusError::Encode { channel, source }) => {
+            assert_eq!(channel, "CLOUD");
+            assert!(source.field.contains("points"), "names the field: {source}");
+        }
+        other => panic!("expected an encode error, got {other:?}"),
+    }
+    assert!(matches!(lcm.publisher().publish("CLOUD", &cloud), Err(BusError::Encode { .. })));
+}

@@ -347,6 +347,7 @@ fn emit_struct(ctx: &Ctx, s: &StructDef, source: &str, out: &mut String) -> Resu
          /// NUL byte (a programming error; use `try_encode` to get it as an error).\n    \
          fn encode(&self) -> Vec<u8> {{\n        \
          match self.try_encode() {{\n            Ok(b) => b,\n            Err(e) => panic!(\"{{e}}\"),\n        }}\n    }}\n    \
+         fn try_encode(&self) -> Result<Vec<u8>, crate::EncodeError> {{\n        {rname}::try_encode(self)\n    }}\n    \
          fn decode(buf: &[u8]) -> Result<Self, crate::DecodeError> {{\n        \
          crate::wire::decode_message(buf, {full:?}, {fp:#018x}, Self::decode_body)\n    }}\n}}\n"
     );
