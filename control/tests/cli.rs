@@ -70,9 +70,16 @@ fn plan_json_lists_segments_durations_and_peak_speeds() {
     assert_eq!(segs[0]["peak_joint_speed"].as_array().unwrap().len(), 12);
     let pic = image::open(&png).unwrap();
     assert_eq!((pic.width(), pic.height()), (1200, 700));
-    // An unreachable grasp (2 m up) exits 2 with the reason in the JSON.
+    // reach over a list: the plannable grasp and a copy 2.5 m up.
     let mut far = g.clone();
     far["arms"][0]["position"] = serde_json::json!([0.0, 0.0, 2.5]);
+    let list = tmp("list.json", &serde_json::json!({"grasps": [g.clone(), far.clone()]}).to_string());
+    let out = bin().args(["reach", "--chair", "desk:1", "--grasp"]).arg(&list).arg("--json").output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((v["count"].as_u64(), v["reachable"].as_u64()), (Some(2), Some(1)));
+    assert_eq!(v["results"][1]["grasps"][0]["status"], "no_ik");
+    // An unreachable grasp (2 m up) exits 2 with the reason in the JSON.
     let p = tmp("far.json", &far.to_string());
     let out = bin().args(["plan", "--grasp"]).arg(&p).arg("--json").output().unwrap();
     assert_eq!(out.status.code(), Some(2));

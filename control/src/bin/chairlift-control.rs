@@ -74,6 +74,21 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Reachability of every dual grasp in a file (dual grasp, detect or show-db
+    /// JSON): a status per grasp, Q_reach, and how many are reachable.
+    Reach {
+        #[arg(long)]
+        grasp: std::path::PathBuf,
+        #[arg(long, conflicts_with = "mesh")]
+        chair: Option<String>,
+        #[arg(long)]
+        mesh: Option<std::path::PathBuf>,
+        /// Check grasp and approach only (the paper's definition), not the 0.3 m lift.
+        #[arg(long)]
+        no_lift: bool,
+        #[arg(long)]
+        json: bool,
+    },
     /// The LCM process: ranked grasps in, fixed-rate joint setpoints and gripper
     /// commands out, watchdog on joint states, abort on an ABORTED episode status.
     Run {
@@ -278,6 +293,26 @@ fn run() -> Result<i32> {
             let summary = control::bus::process::run(&scene, &opts)?;
             if json {
                 println!("{}", serde_json::to_string(&summary)?);
+            }
+            Ok(0)
+        }
+        Cmd::Reach { grasp, chair, mesh, no_lift, json } => {
+            let text = std::fs::read_to_string(&grasp).with_context(|| format!("--grasp {}", grasp.display()))?;
+            let all = DualGrasp::all_from_json_str(&text, &grasp.display().to_string())?;
+            let scene = Scene::ur10_cell(load_chair(chair.as_deref(), mesh.as_deref())?);
+            let mut cfg = control::reach::ReachConfig::default();
+            if no_lift {
+                cfg.lift = None;
+            }
+            let results: Vec<_> = all.iter().map(|d| control::reach::assess_dual(&scene, &d.poses(), [d.arms[0].arm, d.arms[1].arm], &cfg)).collect();
+            let n = results.iter().filter(|r| r.reachable).count();
+            if json {
+                println!("{}", serde_json::to_string(&serde_json::json!({"count": results.len(), "reachable": n, "results": results}))?);
+            } else {
+                for (i, r) in results.iter().enumerate() {
+                    println!("{i:>4}  {}  Q_reach {:.3}  {:?} / {:?}", if r.reachable { "reachable  " } else { "unreachable" }, r.q_reach, r.grasps[0].status, r.grasps[1].status);
+                }
+                println!("{n} of {} dual grasps reachable", results.len());
             }
             Ok(0)
         }

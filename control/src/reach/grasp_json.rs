@@ -93,6 +93,26 @@ impl DualGrasp {
         Ok(d)
     }
 
+    /// Every dual grasp of the input: one object, `{"grasps": [...]}`, or all
+    /// templates' grasps of show-db output (in order).
+    pub fn all_from_json_str(text: &str, source_name: &str) -> Result<Vec<DualGrasp>, GraspError> {
+        let perr = |m: String| GraspError::Parse { source_name: source_name.to_string(), message: m };
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| perr(e.to_string()))?;
+        let mut items = Vec::new();
+        if v.get("arms").is_some() {
+            items.push(v);
+        } else if let Some(g) = v.get("grasps").and_then(|g| g.as_array()) {
+            items.extend(g.iter().cloned());
+        } else if let Some(ts) = v.get("templates").and_then(|t| t.as_array()) {
+            for t in ts {
+                items.extend(t.get("grasps").and_then(|g| g.as_array()).into_iter().flatten().cloned());
+            }
+        } else {
+            return Err(perr("expected an object with \"arms\", \"grasps\" or \"templates\"".into()));
+        }
+        items.iter().map(|g| DualGrasp::from_json_str(&g.to_string(), 0, source_name)).collect()
+    }
+
     pub fn poses(&self) -> [Isometry3<f64>; 2] {
         [self.arms[0].pose().expect("validated"), self.arms[1].pose().expect("validated")]
     }
@@ -114,6 +134,8 @@ mod tests {
         // Column z of the rotation is the approach axis.
         assert!((x.rotation * nalgebra::Vector3::z() - nalgebra::Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-12);
         let wrapped = format!("{{\"grasps\": [{ONE}]}}");
+        let db = format!("{{\"templates\": [{{\"name\": \"t\", \"grasps\": [{ONE}, {ONE}]}}, {{\"grasps\": [{ONE}]}}]}}");
+        assert_eq!(DualGrasp::all_from_json_str(&db, "db").unwrap().len(), 3);
         assert!(DualGrasp::from_json_str(&wrapped, 0, "t").is_ok());
         let e = DualGrasp::from_json_str(&wrapped, 3, "w.json").unwrap_err().to_string();
         assert_eq!(e, "w.json: not a dual grasp: grasp index 3 out of range (list has 1)");
