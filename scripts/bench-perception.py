@@ -67,11 +67,14 @@ def open3d_segment(o3d, np, clouds, cameras, p):
     counts["voxel"] = len(vox.points)
     ms["voxel"] = (time.perf_counter() - t) * 1e3
 
-    t = time.perf_counter()
-    inl, _ = vox.remove_statistical_outlier(nb_neighbors=p["sor_neighbours"], std_ratio=p["sor_std_ratio"])
-    counts["outliers"] = len(inl.points)
-    ms["outliers"] = (time.perf_counter() - t) * 1e3
+    def outliers(cloud):
+        t = time.perf_counter()
+        kept, _ = cloud.remove_statistical_outlier(nb_neighbors=p["sor_neighbours"], std_ratio=p["sor_std_ratio"])
+        counts["outliers"] = len(kept.points)
+        ms["outliers"] = (time.perf_counter() - t) * 1e3
+        return kept
 
+    inl = vox if p["sor_after_ground"] else outliers(vox)
     t = time.perf_counter()
     model, idx = inl.segment_plane(distance_threshold=p["plane_threshold"], ransac_n=3,
                                    num_iterations=p["plane_iterations"], probability=p["plane_confidence"])
@@ -83,6 +86,8 @@ def open3d_segment(o3d, np, clouds, cameras, p):
     above = off.select_by_index(np.nonzero(pts @ np.array([a, b, c]) + d > 0)[0])
     counts["ground"] = len(above.points)
     ms["ground"] = (time.perf_counter() - t) * 1e3
+    if p["sor_after_ground"]:
+        above = outliers(above)
 
     t = time.perf_counter()
     labels = np.asarray(above.cluster_dbscan(eps=p["cluster_tolerance"], min_points=1))
@@ -118,6 +123,8 @@ def main():
     ap.add_argument("--chair", default="dining:3", help="chair to render when the scene is missing")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--paper-order", action="store_true",
+                    help="outlier removal before the ground (the paper's order) instead of after it")
     ap.add_argument("--json", action="store_true", help="machine-readable result on stdout")
     args = ap.parse_args()
     if args.repeat < 1:
@@ -138,25 +145,24 @@ def main():
     with open(os.path.join(scene, "cameras.json")) as f:
         cameras = [c["position"] for c in json.load(f)["cameras"]]
 
-    out = subprocess.run([binary("chairlift-perception"), "bench", *clouds, "--repeat", str(args.repeat), "--json"],
+    extra = ["--sor-after-ground", "false"] if args.paper_order else []
+    out = subprocess.run([binary("chairlift-perception"), "bench", *clouds, "--repeat", str(args.repeat), "--json", *extra],
                          check=True, capture_output=True, text=True)
     ours = json.loads(out.stdout)
 
-    p = {"voxel_size": 0.02, "sor_neighbours": 50, "sor_std_ratio": 3.0, "plane_threshold": 0.03,
-         "plane_iterations": 1000, "plane_confidence": 0.999, "cluster_tolerance": 0.2,
-         "cluster_min_points": 250, "normal_neighbours": 20}
+    p = ours["params"]  # the very parameters (and stage order) chairlift used
     pcds = [o3d.io.read_point_cloud(c) for c in clouds]
     o3d.utility.random.seed(args.seed)
     runs = [open3d_segment(o3d, np, pcds, cameras, p) for _ in range(args.repeat)]
     o3d_counts = runs[0][0]
     o3d_ms = {k: statistics.median(r[1][k] for r in runs) for k in runs[0][1]}
 
-    stages = ["merge", "voxel", "outliers", "ground", "cluster", "normals", "total"]
-    counts = ["merged", "voxel", "outliers", "ground", "cluster"]
+    stages = list(ours["stage_order"]) + ["total"]
+    counts = {"merge": "merged", "voxel": "voxel", "outliers": "outliers", "ground": "ground", "cluster": "cluster"}
     result = {
         "scene": scene, "repeat": args.repeat, "open3d_version": o3d.__version__,
         "chairlift": {"ms": ours["ms"], "points": ours["points"], "threads": ours["threads"]},
-        "open3d": {"ms": o3d_ms, "points": {k: o3d_counts[k] for k in counts}},
+        "open3d": {"ms": o3d_ms, "points": {k: o3d_counts[k] for k in counts.values()}},
         "speedup_total": o3d_ms["total"] / ours["ms"]["total"],
     }
     if render:
@@ -164,12 +170,13 @@ def main():
     if args.json:
         print(json.dumps(result))
         return
+    print(f"stage order: {' -> '.join(ours['stage_order'])}")
     print(f"scene {scene}, median of {args.repeat} runs, chairlift on {ours['threads']} threads, Open3D {o3d.__version__}")
     if render:
         print(f"render (both cameras): {render['ms']['render']:.1f} ms")
     print(f"{'stage':<10} {'chairlift ms':>13} {'open3d ms':>10}   {'count':<9} {'chairlift':>9} {'open3d':>9}")
-    for i, s in enumerate(stages):
-        c = counts[i] if i < len(counts) else ""
+    for s in stages:
+        c = counts.get(s, "")
         cc = f"{ours['points'][c]:>9} {o3d_counts[c]:>9}" if c else ""
         print(f"{s:<10} {ours['ms'][s]:>13.1f} {o3d_ms[s]:>10.1f}   {c:<9} {cc}")
     print(f"speed-up (Open3D total / chairlift total): {result['speedup_total']:.2f}")

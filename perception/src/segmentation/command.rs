@@ -69,6 +69,9 @@ pub struct ParamArgs {
     /// Statistical outlier removal: standard deviations [3]
     #[arg(long)]
     pub sor_std_ratio: Option<f64>,
+    /// Remove outliers after the ground (true, default) or before it (false, the paper's order)
+    #[arg(long)]
+    pub sor_after_ground: Option<bool>,
     /// Ground plane distance threshold, m [0.03]
     #[arg(long)]
     pub plane_threshold: Option<f64>,
@@ -112,7 +115,7 @@ impl ParamArgs {
             ($($f:ident),*) => { $( if let Some(v) = self.$f { p.$f = v; } )* };
         }
         over!(
-            voxel_size, sor_neighbours, sor_std_ratio, plane_threshold, plane_iterations, plane_confidence,
+            voxel_size, sor_neighbours, sor_std_ratio, sor_after_ground, plane_threshold, plane_iterations, plane_confidence,
             plane_max_tilt_deg, plane_min_inlier_fraction, seed, cluster_tolerance, cluster_min_points,
             normal_neighbours
         );
@@ -181,6 +184,7 @@ pub fn run(args: &SegmentArgs) -> Result<()> {
             "read": read_ms, "merge": m.merge, "voxel": m.voxel, "outliers": m.outliers,
             "ground": m.ground, "cluster": m.cluster, "normals": m.normals, "total": m.total,
         },
+        "stage_order": stage_order(&params),
         "clusters": seg.clusters,
         "ground_plane": {"normal": seg.ground.normal.as_slice(), "offset": seg.ground.offset},
         "ransac_iterations": seg.ransac_iterations,
@@ -203,6 +207,14 @@ pub fn run(args: &SegmentArgs) -> Result<()> {
     Ok(())
 }
 
+fn stage_order(p: &SegmentParams) -> [&'static str; 6] {
+    if p.sor_after_ground {
+        ["merge", "voxel", "ground", "outliers", "cluster", "normals"]
+    } else {
+        ["merge", "voxel", "outliers", "ground", "cluster", "normals"]
+    }
+}
+
 fn median(mut x: Vec<f64>) -> f64 {
     x.sort_by(f64::total_cmp);
     x[x.len() / 2]
@@ -221,6 +233,8 @@ pub fn run_bench(args: &BenchArgs) -> Result<()> {
     let c = &runs[0].counts;
     let result = json!({
         "repeat": args.repeat,
+        "stage_order": stage_order(&params),
+        "params": params,
         "read_ms": read_ms,
         "threads": rayon::current_num_threads(),
         "points": {"merged": c.merged, "voxel": c.voxel, "outliers": c.outliers, "ground": c.ground, "cluster": c.cluster},

@@ -3,11 +3,19 @@
 //! Stages, each a plain function in its own file:
 //! 1. merge both views' world-frame clouds;
 //! 2. voxel grid (`geometry::voxel`, centroid per voxel, 0.02 m);
-//! 3. statistical outlier removal ([`outliers`], 50 neighbours, 3 sigma);
-//! 4. RANSAC ground plane ([`ground`], 0.03 m) — its inliers are dropped;
+//! 3. RANSAC ground plane ([`ground`], 0.03 m) — its inliers are dropped;
+//! 4. statistical outlier removal ([`outliers`], 50 neighbours, 3 sigma);
 //! 5. Euclidean clustering ([`cluster`], 0.2 m, >= 250 points), keep the largest;
 //! 6. normals by PCA ([`normals`]), oriented toward the camera that saw each
 //!    point ([`visibility`]).
+//!
+//! The paper removes outliers before the ground; here that order is the option
+//! `sor_after_ground = false`. By default the outliers go after the ground: on
+//! the whole scene the floor's tens of thousands of evenly spaced voxels set the
+//! statistics, their spread is tiny, and thin chair legs (a line of voxels, so a
+//! larger mean neighbour distance) fall beyond 3 sigma and vanish — on a stool
+//! (ikea_agne) a third of the chair went. On the points above the ground the
+//! statistics are the chair's own, the legs stay, and the search is 15 × smaller.
 //!
 //! [`segment`] runs them all and reports the point count after, and the time of,
 //! each stage. Failures are data: an empty input, no ground plane, or no cluster
@@ -148,40 +156,32 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
         return Err(SegmentError::TooFewPoints { stage: "voxel grid", count: voxelised.len() });
     }
 
-    let t = Instant::now();
-    let keep = statistical_outlier_mask(&voxelised, params.sor_neighbours, params.sor_std_ratio, params.voxel_size);
-    let inlier_idx: Vec<usize> = (0..voxelised.len()).filter(|&i| keep[i]).collect();
-    let inliers: Vec<Point3<f64>> = inlier_idx.iter().map(|&i| voxelised[i]).collect();
-    counts.outliers = inliers.len();
-    ms.outliers = ms_since(t);
-    let mut fate = vec![PointFate::Outlier; voxelised.len()];
+    // `alive` indexes the voxelised points still in play; `fate` records why the
+    // others left. Outlier removal runs before or after the ground (see params).
+    let mut fate = vec![PointFate::Unclustered; voxelised.len()];
+    let mut alive: Vec<usize> = (0..voxelised.len()).collect();
+    if !params.sor_after_ground {
+        let t = Instant::now();
+        alive = remove_outliers(&voxelised, alive, params, &mut fate);
+        counts.outliers = alive.len();
+        ms.outliers = ms_since(t);
+    }
 
     let t = Instant::now();
-    let settings = RansacSettings {
-        threshold: params.plane_threshold,
-        max_iterations: params.plane_iterations,
-        confidence: params.plane_confidence,
-        min_normal_z: params.plane_max_tilt_deg.to_radians().cos(),
-        seed: params.seed,
-    };
-    let required = ((params.plane_min_inlier_fraction * inliers.len() as f64).ceil() as usize).max(3);
-    let fit = fit_ground_plane(&inliers, &settings)
-        .ok_or(SegmentError::NoPlane { best: 0, total: inliers.len(), required })?;
-    if fit.inlier_count < required {
-        return Err(SegmentError::NoPlane { best: fit.inlier_count, total: inliers.len(), required });
-    }
-    // Keep what is off the plane and above it: below the floor is noise.
-    let above_idx: Vec<usize> = (0..inliers.len())
-        .filter(|&i| !fit.inliers[i] && fit.plane.signed_distance(&inliers[i]) > 0.0)
-        .collect();
-    for (i, &vi) in inlier_idx.iter().enumerate() {
-        fate[vi] = if above_idx.binary_search(&i).is_ok() { PointFate::Unclustered } else { PointFate::Ground };
-    }
-    let above: Vec<Point3<f64>> = above_idx.iter().map(|&i| inliers[i]).collect();
-    counts.ground = above.len();
+    let (ground, ransac_iterations, kept) = remove_ground(&voxelised, alive, params, &mut fate)?;
+    alive = kept;
+    counts.ground = alive.len();
     ms.ground = ms_since(t);
 
+    if params.sor_after_ground {
+        let t = Instant::now();
+        alive = remove_outliers(&voxelised, alive, params, &mut fate);
+        counts.outliers = alive.len();
+        ms.outliers = ms_since(t);
+    }
+
     let t = Instant::now();
+    let above: Vec<Point3<f64>> = alive.iter().map(|&i| voxelised[i]).collect();
     let clusters = euclidean_clusters(&above, params.cluster_tolerance, params.cluster_min_points);
     let Some(largest) = clusters.first() else {
         let largest = euclidean_clusters(&above, params.cluster_tolerance, 1).first().map_or(0, |c| c.len());
@@ -193,7 +193,7 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
     };
     for (rank, c) in clusters.iter().enumerate() {
         for &i in c {
-            fate[inlier_idx[above_idx[i]]] = if rank == 0 { PointFate::Object } else { PointFate::OtherCluster };
+            fate[alive[i]] = if rank == 0 { PointFate::Object } else { PointFate::OtherCluster };
         }
     }
     let object_points: Vec<Point3<f64>> = largest.iter().map(|&i| above[i]).collect();
@@ -221,8 +221,8 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
     Ok(Segmentation {
         object: PointCloud { points: object_points, normals: Some(normals) },
         object_view,
-        ground: fit.plane,
-        ransac_iterations: fit.iterations,
+        ground,
+        ransac_iterations,
         clusters: clusters.len(),
         counts,
         ms,
@@ -230,6 +230,54 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
         fate,
         voxel_size: params.voxel_size,
     })
+}
+
+/// Statistical outlier removal over the points in `alive`; returns the survivors.
+fn remove_outliers(points: &[Point3<f64>], alive: Vec<usize>, params: &SegmentParams, fate: &mut [PointFate]) -> Vec<usize> {
+    let pts: Vec<Point3<f64>> = alive.iter().map(|&i| points[i]).collect();
+    let keep = statistical_outlier_mask(&pts, params.sor_neighbours, params.sor_std_ratio, params.voxel_size);
+    let mut kept = Vec::with_capacity(alive.len());
+    for (k, i) in keep.into_iter().zip(alive) {
+        if k {
+            kept.push(i);
+        } else {
+            fate[i] = PointFate::Outlier;
+        }
+    }
+    kept
+}
+
+/// RANSAC ground plane over the points in `alive`; returns the plane, the
+/// iterations used and the points off the plane and above it (below the floor
+/// is noise).
+fn remove_ground(
+    points: &[Point3<f64>],
+    alive: Vec<usize>,
+    params: &SegmentParams,
+    fate: &mut [PointFate],
+) -> Result<(Plane, usize, Vec<usize>), SegmentError> {
+    let pts: Vec<Point3<f64>> = alive.iter().map(|&i| points[i]).collect();
+    let settings = RansacSettings {
+        threshold: params.plane_threshold,
+        max_iterations: params.plane_iterations,
+        confidence: params.plane_confidence,
+        min_normal_z: params.plane_max_tilt_deg.to_radians().cos(),
+        seed: params.seed,
+    };
+    let required = ((params.plane_min_inlier_fraction * pts.len() as f64).ceil() as usize).max(3);
+    let fit = fit_ground_plane(&pts, &settings).ok_or(SegmentError::NoPlane { best: 0, total: pts.len(), required })?;
+    if fit.inlier_count < required {
+        return Err(SegmentError::NoPlane { best: fit.inlier_count, total: pts.len(), required });
+    }
+    let mut kept = Vec::new();
+    for (k, i) in alive.into_iter().enumerate() {
+        if !fit.inliers[k] && fit.plane.signed_distance(&pts[k]) > 0.0 {
+            kept.push(i);
+        } else {
+            fate[i] = PointFate::Ground;
+        }
+    }
+    Ok((fit.plane, fit.iterations, kept))
 }
 
 fn check_views(views: &[View]) -> Result<(), SegmentError> {
@@ -254,4 +302,99 @@ pub fn merge_views(views: &[View]) -> PointCloud {
         points.extend_from_slice(&v.cloud.points);
     }
     PointCloud { points, normals: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn view(points: Vec<Point3<f64>>) -> View {
+        let X_WC = crate::depth::look_at(&Point3::new(2.0, -2.0, 1.5), &Point3::new(0.0, 0.0, 0.4), &Vector3::z()).unwrap();
+        View { name: "test".into(), cloud: PointCloud { points, normals: None }, intrinsics: Intrinsics::kinect_v1(), X_WC }
+    }
+
+    fn floor() -> Vec<Point3<f64>> {
+        let mut pts = Vec::new();
+        for i in -75..75 {
+            for j in -75..75 {
+                pts.push(Point3::new(i as f64 * 0.01, j as f64 * 0.01, 0.0));
+            }
+        }
+        pts
+    }
+
+    /// Surface points of an axis-aligned box standing on the floor, 1 cm apart.
+    fn crate_box() -> Vec<Point3<f64>> {
+        let mut pts = Vec::new();
+        let (hx, hy, h) = (0.2, 0.15, 0.6);
+        let n = |a: f64| (a / 0.01).round() as i64;
+        for i in -n(hx)..=n(hx) {
+            for k in 0..=n(h) {
+                for y in [-hy, hy] {
+                    pts.push(Point3::new(i as f64 * 0.01, y, k as f64 * 0.01));
+                }
+            }
+        }
+        for j in -n(hy)..=n(hy) {
+            for k in 0..=n(h) {
+                for x in [-hx, hx] {
+                    pts.push(Point3::new(x, j as f64 * 0.01, k as f64 * 0.01));
+                }
+            }
+            for i in -n(hx)..=n(hx) {
+                pts.push(Point3::new(i as f64 * 0.01, j as f64 * 0.01, h));
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn a_box_on_the_floor_is_found_in_both_stage_orders() {
+        let mut pts = floor();
+        pts.extend(crate_box());
+        pts.push(Point3::new(0.7, 0.7, 0.9)); // a stray return
+        for sor_after_ground in [true, false] {
+            let params = SegmentParams { sor_after_ground, ..Default::default() };
+            let seg = segment(&[view(pts.clone())], &params).unwrap();
+            assert_eq!(seg.clusters, 1);
+            assert!(seg.ground.normal.z > 0.999 && seg.ground.offset.abs() < 0.005);
+            let obj = &seg.object.points;
+            assert!(obj.iter().all(|p| p.z > 0.03 && p.x.abs() < 0.21 && p.y.abs() < 0.16), "floor or stray kept");
+            // the box's voxels above the ground threshold, roughly: 4 walls + the top
+            assert!(obj.len() > 700, "{}", obj.len());
+            let normals = seg.object.normals.as_ref().unwrap();
+            // top face normals point up (toward the camera above it)
+            for (p, n) in obj.iter().zip(normals) {
+                if p.z > 0.595 && p.x.abs() < 0.15 && p.y.abs() < 0.1 {
+                    assert!(n.z > 0.95, "{p:?} {n:?}");
+                }
+            }
+            assert_eq!(seg.fate.iter().filter(|f| **f == PointFate::Object).count(), obj.len());
+        }
+    }
+
+    #[test]
+    fn bad_scenes_are_errors_not_panics() {
+        let p = SegmentParams::default();
+        assert_eq!(segment(&[], &p).unwrap_err(), SegmentError::NoViews);
+        assert!(matches!(segment(&[view(vec![])], &p), Err(SegmentError::EmptyCloud { .. })));
+        let mut nan = floor();
+        nan[5].x = f64::NAN;
+        assert!(matches!(segment(&[view(nan)], &p), Err(SegmentError::NonFinite { index: 5, .. })));
+        // a wall only: no near-horizontal plane
+        let wall: Vec<_> = floor().iter().map(|q| Point3::new(0.5, q.x, q.y + 1.0)).collect();
+        assert!(matches!(segment(&[view(wall)], &p), Err(SegmentError::NoPlane { .. })));
+        // floor only: nothing above it
+        let e = segment(&[view(floor())], &p).unwrap_err();
+        assert!(matches!(e, SegmentError::NoCluster { .. }), "{e}");
+        // floor and a small box: a cluster, but below 250 points
+        let mut small = floor();
+        small.extend(crate_box().into_iter().filter(|q| q.z > 0.45));
+        let big = SegmentParams { cluster_min_points: 5000, ..Default::default() };
+        let e = segment(&[view(small)], &big).unwrap_err();
+        assert!(matches!(e, SegmentError::NoCluster { largest, .. } if largest > 100), "{e}");
+        let bad = SegmentParams { voxel_size: 0.0, ..Default::default() };
+        assert!(matches!(segment(&[view(floor())], &bad), Err(SegmentError::InvalidParameter { name: "voxel_size", .. })));
+    }
 }

@@ -18,6 +18,9 @@ pub struct SegmentParams {
     /// A point is an outlier when its mean neighbour distance exceeds the mean of
     /// all points' mean distances by this many standard deviations (paper: 3).
     pub sor_std_ratio: f64,
+    /// Remove outliers after the ground (default) instead of before it (the
+    /// paper's order); see the module overview of `segmentation` for why.
+    pub sor_after_ground: bool,
     /// Distance from the plane within which a point belongs to the ground, m (paper: 0.03).
     pub plane_threshold: f64,
     /// RANSAC iterations at most; sampling stops earlier once `plane_confidence` is reached.
@@ -46,6 +49,7 @@ impl Default for SegmentParams {
             voxel_size: 0.02,
             sor_neighbours: 50,
             sor_std_ratio: 3.0,
+            sor_after_ground: true,
             plane_threshold: 0.03,
             plane_iterations: 1000,
             plane_confidence: 0.999,
