@@ -1,3 +1,4 @@
 //! Simulated depth cameras, Bullet physics of the lift, episodes and the benchmark.
 pub mod camera;
+pub mod physics;
 pub mod scene;

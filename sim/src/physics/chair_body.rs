@@ -1,0 +1,190 @@
+//! The chair as one dynamic Bullet body: a compound of convex pieces with the
+//! chair's mass, centre of mass and inertia.
+//!
+//! A procedural chair (geometry::chair) is already a union of convex parts
+//! (cuboids, cylinders): those are the pieces. An arbitrary mesh is split by
+//! parry's V-HACD into convex hulls. Bullet wants the body frame I at the centre
+//! of mass along the principal axes, so the world inertia tensor is diagonalised
+//! and every piece is re-expressed in I.
+#![allow(non_snake_case)]
+
+use super::bullet::Shape;
+use geometry::chair::{Chair, PartShape};
+use geometry::TriMesh;
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// Default chair mass (kg) when no density is given.
+pub const DEFAULT_CHAIR_MASS: f64 = 6.0;
+
+/// How the chair's mass is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChairMass {
+    /// Uniform density (kg/m³).
+    Density(f64),
+    /// Total mass (kg); the density follows from the volume.
+    Total(f64),
+}
+
+impl Default for ChairMass {
+    fn default() -> Self {
+        ChairMass::Total(DEFAULT_CHAIR_MASS)
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ChairBodyError {
+    #[error("chair mass: {0}")]
+    BadMass(String),
+    #[error("chair has no parts")]
+    Empty,
+    #[error("chair mesh: {0}")]
+    BadMesh(String),
+}
+
+/// A chair ready to become a rigid body.
+#[derive(Debug, Clone)]
+pub struct ChairBody {
+    /// Convex pieces with poses in the body frame I.
+    pub pieces: Vec<(Shape, Isometry3<f64>)>,
+    pub mass: f64,
+    /// Principal inertia about I's axes.
+    pub inertia_diag: Vector3<f64>,
+    /// Pose of I in W when the chair stands as generated (on z = 0).
+    pub X_WI: Isometry3<f64>,
+    /// Corner / rim points of the pieces in I, for the lowest point.
+    pub support_I: Vec<Point3<f64>>,
+}
+
+impl ChairBody {
+    /// Pieces from a procedural chair's parts.
+    pub fn from_chair(chair: &Chair, mass: ChairMass) -> Result<ChairBody, ChairBodyError> {
+        if chair.parts.is_empty() {
+            return Err(ChairBodyError::Empty);
+        }
+        let volume = chair.mass_properties(1.0).mass;
+        let density = density_for(mass, volume)?;
+        let mp = chair.mass_properties(density);
+        let (X_WI, inertia_diag) = principal_frame(mp.com, &mp.inertia_W);
+        let X_IW = X_WI.inverse();
+        let mut pieces = Vec::new();
+        let mut support_I = Vec::new();
+        for part in &chair.parts {
+            let X_IP = X_IW * part.X_WP;
+            let (shape, local) = match &part.shape {
+                PartShape::Cuboid { half_extents: h } => {
+                    let mut pts = Vec::new();
+                    for sx in [-1.0, 1.0] {
+                        for sy in [-1.0, 1.0] {
+                            for sz in [-1.0, 1.0] {
+                                pts.push(Point3::new(sx * h.x, sy * h.y, sz * h.z));
+                            }
+                        }
+                    }
+                    (Shape::Box { half_extents: *h }, pts)
+                }
+                PartShape::Cylinder { radius, half_height } => {
+                    let mut pts = Vec::new();
+                    for k in 0..32 {
+                        let a = k as f64 * std::f64::consts::TAU / 32.0;
+                        for z in [-half_height, *half_height] {
+                            pts.push(Point3::new(radius * a.cos(), radius * a.sin(), z));
+                        }
+                    }
+                    (Shape::CylinderZ { radius: *radius, half_height: *half_height }, pts)
+                }
+            };
+            support_I.extend(local.iter().map(|p| X_IP * p));
+            pieces.push((shape, X_IP));
+        }
+        Ok(ChairBody { pieces, mass: mp.mass, inertia_diag, X_WI, support_I })
+    }
+
+    /// Pieces from an arbitrary closed mesh by V-HACD (parry3d-f64); the mass
+    /// properties are those of the mesh itself (closed surface, uniform density).
+    pub fn from_mesh(mesh: &TriMesh, mass: ChairMass) -> Result<ChairBody, ChairBodyError> {
+        use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
+        if mesh.triangles.is_empty() || mesh.vertices.len() < 4 {
+            return Err(ChairBodyError::BadMesh("fewer than 4 vertices or no triangles".into()));
+        }
+        let (volume, com, inertia_unit) = mesh_mass_properties(mesh);
+        if !(volume > 1e-9) {
+            return Err(ChairBodyError::BadMesh(format!("enclosed volume {volume} m³ (open or inverted mesh?)")));
+        }
+        let density = density_for(mass, volume)?;
+        let total = density * volume;
+        let (X_WI, inertia_diag) = principal_frame(com, &(inertia_unit * density));
+        let params = VHACDParameters { resolution: 64, concavity: 0.005, max_convex_hulls: 32, ..Default::default() };
+        let decomp = VHACD::decompose(&params, &mesh.vertices, &mesh.triangles, false);
+        let hulls = decomp.compute_convex_hulls(4);
+        let X_IW = X_WI.inverse();
+        let mut pieces = Vec::new();
+        let mut support_I = Vec::new();
+        for (points, _) in hulls {
+            if points.len() < 4 {
+                continue;
+            }
+            let pts: Vec<Point3<f64>> = points.iter().map(|p| X_IW * p).collect();
+            support_I.extend(pts.iter().copied());
+            pieces.push((Shape::ConvexHull { points: pts }, Isometry3::identity()));
+        }
+        if pieces.is_empty() {
+            return Err(ChairBodyError::BadMesh("convex decomposition produced no hull".into()));
+        }
+        Ok(ChairBody { pieces, mass: total, inertia_diag, X_WI, support_I })
+    }
+
+    /// Height of the lowest point of the chair with its body frame at `X_WI`.
+    pub fn lowest_z(&self, X_WI: &Isometry3<f64>) -> f64 {
+        self.support_I.iter().map(|p| (X_WI * p).z).fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn density_for(mass: ChairMass, volume: f64) -> Result<f64, ChairBodyError> {
+    match mass {
+        ChairMass::Density(d) if d.is_finite() && d > 0.0 => Ok(d),
+        ChairMass::Density(d) => Err(ChairBodyError::BadMass(format!("density {d} kg/m³ must be positive"))),
+        ChairMass::Total(m) if m.is_finite() && m > 0.0 => Ok(m / volume),
+        ChairMass::Total(m) => Err(ChairBodyError::BadMass(format!("mass {m} kg must be positive"))),
+    }
+}
+
+/// Principal frame (COM, eigenvectors of the inertia as a right-handed rotation)
+/// and the principal moments.
+pub fn principal_frame(com: Point3<f64>, inertia_W: &Matrix3<f64>) -> (Isometry3<f64>, Vector3<f64>) {
+    let sym = (inertia_W + inertia_W.transpose()) * 0.5;
+    let eig = sym.symmetric_eigen();
+    let mut R = eig.eigenvectors;
+    if R.determinant() < 0.0 {
+        R.set_column(2, &(-R.column(2)));
+    }
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(R));
+    let d = eig.eigenvalues.map(|v| v.max(1e-9));
+    (Isometry3::from_parts(Translation3::from(com.coords), rot), d)
+}
+
+/// Volume, centroid and inertia about the centroid (world axes) of a closed mesh
+/// of unit density, by signed tetrahedra from the origin.
+pub fn mesh_mass_properties(mesh: &TriMesh) -> (f64, Point3<f64>, Matrix3<f64>) {
+    let mut vol = 0.0;
+    let mut first = Vector3::zeros();
+    // second moments ∫ x x^T dV
+    let mut second = Matrix3::zeros();
+    let canon = Matrix3::new(2.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0) / 120.0;
+    for t in &mesh.triangles {
+        let a = mesh.vertices[t[0] as usize].coords;
+        let b = mesh.vertices[t[1] as usize].coords;
+        let c = mesh.vertices[t[2] as usize].coords;
+        let A = Matrix3::from_columns(&[a, b, c]);
+        let det = A.determinant();
+        vol += det / 6.0;
+        first += det / 24.0 * (a + b + c);
+        second += A * canon * A.transpose() * det;
+    }
+    if vol.abs() < 1e-15 {
+        return (0.0, Point3::origin(), Matrix3::zeros());
+    }
+    let com = first / vol;
+    let second_c = second - com * com.transpose() * vol;
+    let inertia = Matrix3::identity() * second_c.trace() - second_c;
+    (vol, Point3::from(com), inertia)
+}
