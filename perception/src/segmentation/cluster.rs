@@ -1,49 +1,95 @@
 //! Euclidean clustering (Rusu 2009): connected components of the graph linking
-//! points closer than `tolerance`, found by breadth-first search over a k-d tree.
+//! points closer than `tolerance`.
+//!
+//! Exact, on a grid instead of one radius search per point: with cells of edge
+//! tolerance / sqrt(3), two points in one cell are always linked, so each cell
+//! is one node; two cells are joined (union-find) as soon as one pair of their
+//! points is within the tolerance, checked only for cells near enough for that to
+//! be possible. With the paper's 0.2 m tolerance a radius search returns hundreds
+//! of points each time; here most cell pairs are decided by their first pair.
 
-use kiddo::SquaredEuclidean;
+use std::collections::HashMap;
+
 use nalgebra::Point3;
-
-use super::kdtree::{build_tree, key};
 
 /// All clusters of at least `min_points` points, largest first (ties: lowest
 /// first index first). Each cluster lists point indices in ascending order.
 pub fn euclidean_clusters(points: &[Point3<f64>], tolerance: f64, min_points: usize) -> Vec<Vec<usize>> {
-    if points.is_empty() {
+    if points.is_empty() || !(tolerance.is_finite() && tolerance > 0.0) {
         return Vec::new();
     }
-    let tree = build_tree(points);
+    let cell = tolerance / 3f64.sqrt() * (1.0 - 1e-9);
+    let key = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c / cell).floor() as i64);
+    let mut cells: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        cells.entry(key(p)).or_default().push(i);
+    }
+    let keys: Vec<[i64; 3]> = cells.keys().copied().collect();
+    let slot: HashMap<[i64; 3], usize> = keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
+    let mut parent: Vec<usize> = (0..keys.len()).collect();
     let r2 = tolerance * tolerance;
-    let mut visited = vec![false; points.len()];
-    let mut clusters = Vec::new();
-    let mut queue = Vec::new();
-    for seed in 0..points.len() {
-        if visited[seed] {
-            continue;
+    let offsets = neighbour_offsets();
+    for (a, ka) in keys.iter().enumerate() {
+        for d in &offsets {
+            let kb = [ka[0] + d[0], ka[1] + d[1], ka[2] + d[2]];
+            let Some(&b) = slot.get(&kb) else { continue };
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            if ra == rb {
+                continue;
+            }
+            let linked = cells[ka]
+                .iter()
+                .any(|&i| cells[&kb].iter().any(|&j| (points[i] - points[j]).norm_squared() <= r2));
+            if linked {
+                parent[ra.max(rb)] = ra.min(rb);
+            }
         }
-        visited[seed] = true;
-        queue.clear();
-        queue.push(seed);
-        let mut head = 0;
-        while head < queue.len() {
-            let i = queue[head];
-            head += 1;
-            for n in tree.within_unsorted::<SquaredEuclidean>(&key(&points[i]), r2) {
-                let j = n.item as usize;
-                if !visited[j] {
-                    visited[j] = true;
-                    queue.push(j);
+    }
+    let mut groups: HashMap<usize, Vec<usize>> = HashMap::new();
+    for (a, k) in keys.iter().enumerate() {
+        let r = find(&mut parent, a);
+        groups.entry(r).or_default().extend_from_slice(&cells[k]);
+    }
+    let mut clusters: Vec<Vec<usize>> = groups
+        .into_values()
+        .filter(|g| g.len() >= min_points)
+        .map(|mut g| {
+            g.sort_unstable();
+            g
+        })
+        .collect();
+    clusters.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+    clusters
+}
+
+/// Half of the cell offsets whose cells can hold two points within the
+/// tolerance (cell edge = tolerance / sqrt 3): the gap between cells offset by d
+/// is edge * |(max(|d_i| - 1, 0))_i|, which must be below sqrt(3) edges.
+fn neighbour_offsets() -> Vec<[i64; 3]> {
+    let mut out = Vec::new();
+    for dx in -2i64..=2 {
+        for dy in -2i64..=2 {
+            for dz in -2i64..=2 {
+                let d = [dx, dy, dz];
+                if d <= [0, 0, 0] {
+                    continue; // the other half, and the cell itself
+                }
+                let gap2: i64 = d.iter().map(|c| (c.abs() - 1).max(0).pow(2)).sum();
+                if gap2 < 3 {
+                    out.push(d);
                 }
             }
         }
-        if queue.len() >= min_points {
-            let mut c = queue.clone();
-            c.sort_unstable();
-            clusters.push(c);
-        }
     }
-    clusters.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
-    clusters
+    out
+}
+
+fn find(parent: &mut [usize], mut a: usize) -> usize {
+    while parent[a] != a {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    a
 }
 
 #[cfg(test)]
@@ -76,5 +122,43 @@ mod tests {
         assert_eq!(big.len(), 1);
         // a gap just above the tolerance splits the chain
         assert_eq!(euclidean_clusters(&points[106..], 0.18, 1).len(), 5);
+    }
+
+    /// Same components as a brute-force flood fill on random clouds.
+    #[test]
+    fn equals_brute_force_components() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for trial in 0..20 {
+            let n = 300;
+            let points: Vec<Point3<f64>> = (0..n)
+                .map(|_| Point3::new(rng.random_range(0.0..3.0), rng.random_range(0.0..3.0), rng.random_range(0.0..1.0)))
+                .collect();
+            let tol = 0.1 + 0.02 * trial as f64;
+            let mut label = vec![usize::MAX; n];
+            let mut brute: Vec<Vec<usize>> = Vec::new();
+            for s in 0..n {
+                if label[s] != usize::MAX {
+                    continue;
+                }
+                let id = brute.len();
+                let mut stack = vec![s];
+                label[s] = id;
+                let mut members = vec![];
+                while let Some(i) = stack.pop() {
+                    members.push(i);
+                    for j in 0..n {
+                        if label[j] == usize::MAX && (points[i] - points[j]).norm() <= tol {
+                            label[j] = id;
+                            stack.push(j);
+                        }
+                    }
+                }
+                members.sort_unstable();
+                brute.push(members);
+            }
+            brute.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+            assert_eq!(euclidean_clusters(&points, tol, 1), brute, "trial {trial}");
+        }
     }
 }
