@@ -22,3 +22,5 @@ pub mod gripper;
 pub mod mount;
 pub mod ur10;
 pub mod chair_body;
+pub mod verdict;
+pub mod lift;
