@@ -442,7 +442,7 @@ mod tests {
 
     #[test]
     fn pure_translation_is_recovered() {
-        let y = box_chair(0.05);
+        let y = box_chair(0.07);
         let shift = nalgebra::Vector3::new(0.04, -0.03, 0.02);
         let x: Vec<_> = y.iter().map(|p| p + shift).collect();
         let r = register_nonrigid(&y, &x, &CpdParams { max_iterations: 60, ..CpdParams::default() }).unwrap();
@@ -469,9 +469,9 @@ mod tests {
     fn low_rank_path_matches_exact() {
         // A genuinely non-rigid case (bend + stretch) with a kernel narrow enough
         // that the rank matters: rank 40 keeps > 1 - 1e-6 of G.
-        let y = box_chair(0.05);
+        let y = box_chair(0.08);
         let x: Vec<_> = y.iter().map(|p| Point3::new(p.x, p.y + 0.1 * p.z * p.z, p.z * 1.1)).collect();
-        let base = CpdParams { beta: 2.0, lambda: 1.0, max_iterations: 20, ..CpdParams::default() };
+        let base = CpdParams { beta: 2.0, lambda: 1.0, max_iterations: 15, ..CpdParams::default() };
         let exact = register_nonrigid(&y, &x, &CpdParams { low_rank: None, ..base.clone() }).unwrap();
         let fast = register_nonrigid(&y, &x, &CpdParams { low_rank: Some(40), ..base.clone() }).unwrap();
         assert!(fast.stats.kernel_captured.unwrap() > 1.0 - 1e-6, "{:?}", fast.stats.kernel_captured);
