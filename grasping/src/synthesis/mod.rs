@@ -33,8 +33,9 @@ pub struct SynthesisParams {
     /// How many dual grasps to keep (M).
     pub max_grasps: usize,
     /// Optional cap on exact pair evaluations (6-D hulls). None (default): the
-    /// result is exactly the exhaustive one. With a cap the search stops early and
-    /// reports `exact = false`.
+    /// result is exactly the exhaustive one. With a cap below the number of pairs,
+    /// only the cap's worth of pairs with the largest distance term are evaluated
+    /// and the result reports `exact = false`.
     #[serde(default)]
     pub max_evaluations: Option<usize>,
 }

@@ -194,6 +194,73 @@ impl Ord for Item {
     }
 }
 
+/// Budgeted (not exact) synthesis: walk the pairs in descending distance term
+/// (the term that dominates Q on chairs), skip pairs similar (NMS test) to a
+/// valid pair already found, evaluate the others exactly until `budget` hulls
+/// are spent; then rank the valid ones by Q, suppress, keep M. Reports `exact = false`.
+fn synthesize_budgeted(
+    given: usize,
+    p: &Prepared,
+    gripper: &GripperParams,
+    params: &SynthesisParams,
+    d_bbox: f64,
+    budget: usize,
+) -> (Vec<DualGrasp>, SynthesisStats) {
+    let n = p.hyps.len();
+    let mut pairs: Vec<(f64, u32, u32)> = (0..n as u32)
+        .into_par_iter()
+        .flat_map_iter(|i| (i + 1..n as u32).map(move |j| (dist_term(p, i as usize, j as usize, params, d_bbox), i, j)))
+        .collect();
+    let mut stats = SynthesisStats { hypotheses: given, hypotheses_above_min_z: n, pairs_total: pairs.len(), exact: false, ..Default::default() };
+    pairs.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+    // Walk the pairs in distance order; skip a pair similar to an already found
+    // valid pair (a representative), evaluate the rest in parallel batches.
+    let mut valid: Vec<(f64, u32, u32, f64, f64)> = Vec::new();
+    let mut reps: Vec<(u32, u32)> = Vec::new();
+    let similar_to_rep = |reps: &[(u32, u32)], i: u32, j: u32| {
+        let a = [&p.hyps[i as usize].X_WG, &p.hyps[j as usize].X_WG];
+        reps.iter().any(|&(k, l)| dual_similar(a, [&p.hyps[k as usize].X_WG, &p.hyps[l as usize].X_WG], &params.nms))
+    };
+    let batch_size = 16 * rayon::current_num_threads().max(1);
+    let mut next = 0;
+    while next < pairs.len() && stats.pairs_evaluated < budget {
+        let mut batch = Vec::new();
+        while next < pairs.len() && batch.len() < batch_size.min(budget - stats.pairs_evaluated) {
+            let (_, i, j) = pairs[next];
+            next += 1;
+            if !similar_to_rep(&reps, i, j) {
+                batch.push((i, j));
+            }
+        }
+        let results: Vec<(u32, u32, Exact)> =
+            batch.par_iter().map(|&(i, j)| (i, j, evaluate_exact(p, i as usize, j as usize, gripper, params, d_bbox))).collect();
+        stats.pairs_evaluated += results.len();
+        for (i, j, e) in results {
+            match e {
+                Exact::Colliding => stats.pairs_colliding += 1,
+                Exact::NoClosure => {}
+                Exact::Valid { q, v1, epsilon } => {
+                    if !similar_to_rep(&reps, i, j) {
+                        reps.push((i, j));
+                    }
+                    valid.push((q, i, j, v1, epsilon));
+                }
+            }
+        }
+    }
+    stats.force_closure_pairs = valid.len();
+    valid.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+    let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
+    for (q, i, j, v1, eps) in valid {
+        if nms.offer(dual(p, i as usize, j as usize, q, v1, eps)) {
+            break;
+        }
+    }
+    stats.suppressed = nms.suppressed;
+    stats.kept = nms.kept.len();
+    (nms.kept, stats)
+}
+
 /// Pruned best-first synthesis; same result as [`synthesize_exhaustive`].
 /// `progress(kept)` is called whenever a pair is kept.
 pub fn synthesize(
@@ -206,6 +273,11 @@ pub fn synthesize(
 ) -> (Vec<DualGrasp>, SynthesisStats) {
     let p = prepare(hyps, model, params);
     let n = p.hyps.len();
+    if let Some(budget) = params.max_evaluations {
+        if budget < n * n.saturating_sub(1) / 2 {
+            return synthesize_budgeted(hyps.len(), &p, gripper, params, d_bbox, budget);
+        }
+    }
     let ball = force_ball_volume(model.mu);
     let mut stream: Vec<Item> = (0..n as u32)
         .into_par_iter()
@@ -224,21 +296,7 @@ pub fn synthesize(
     let mut heap: BinaryHeap<Item> = BinaryHeap::new();
     let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
     let batch_size = 32 * rayon::current_num_threads().max(1);
-    let budget = params.max_evaluations.unwrap_or(usize::MAX);
     'search: loop {
-        if stats.pairs_evaluated >= budget {
-            // Budget spent: the order is no longer guaranteed exact. Offer the pairs
-            // already evaluated, best first, and stop.
-            stats.exact = false;
-            let mut rest: Vec<Item> = std::mem::take(&mut heap).into_iter().filter(|it| it.level == Level::Exact).collect();
-            rest.sort_by(|a, b| b.cmp(a));
-            for item in rest {
-                if nms.offer(dual(&p, item.i as usize, item.j as usize, item.value, item.v1, item.epsilon)) {
-                    break;
-                }
-            }
-            break;
-        }
         // pop the top item from the union of the sorted stream and the heap
         let pop = |heap: &mut BinaryHeap<Item>, next: &mut usize| -> Option<Item> {
             match (stream.get(*next), heap.peek()) {
