@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd_chair;
+mod cmd_physics_bench;
 mod cmd_render;
 
 #[derive(Parser)]
@@ -21,6 +22,8 @@ enum Command {
     Chair(cmd_chair::Args),
     /// Render both depth cameras' frames of one chair on the floor: 16-bit depth PNGs, world-frame PLYs, cameras.json.
     Render(cmd_render::Args),
+    /// Real-time factor of the physics lift scene (scripted lift, hand-placed grasps) and its verdict.
+    PhysicsBench(cmd_physics_bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +31,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Chair(args) => cmd_chair::run(args),
         Command::Render(args) => cmd_render::run(args),
+        Command::PhysicsBench(args) => cmd_physics_bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
