@@ -6,6 +6,8 @@
 //! - [`estep`]: the streamed, parallel, vectorised E-step.
 //! - [`kernel`]: the Gaussian kernel G and its low-rank (dominant eigenpairs)
 //!   approximation for the fast M-step.
+//! - [`matching`]: pick the template that explains the observed cloud best;
+//!   residual and coverage as the detection's confidence.
 //! - [`normalize`]: coordinate normalisation (none / joint / separate as the
 //!   reference C++ code does).
 //! - [`visibility`]: which template points face a camera (register only those).
@@ -15,6 +17,7 @@ pub mod command;
 pub mod cpd;
 pub mod estep;
 pub mod kernel;
+pub mod matching;
 pub mod normalize;
 pub mod visibility;
 pub mod xyz;

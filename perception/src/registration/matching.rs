@@ -1,0 +1,144 @@
+//! Template matching (DESIGN.md section 3, step 9; the paper always took the
+//! first template) and the confidence of a registration.
+//!
+//! Every candidate template is registered onto the observed cloud with the same
+//! parameters; the one whose warped points explain the observation best wins.
+//! Criterion: the mean distance from each observed point to the nearest warped
+//! template point (capped at [`MatchParams::cap`] so that a few stray points do
+//! not decide), i.e. how much of the observed chair the template can reach.
+//! This direction matters: a template without an arched backrest can still
+//! put all of its own points on the observed chair (small template-to-cloud
+//! distance) while leaving the arch unexplained. Coverage, the share of observed
+//! points within [`MatchParams::tau`] of the warped template, is reported with
+//! it and is the confidence: a detection with coverage below
+//! [`MatchParams::min_coverage`] or residual above [`MatchParams::max_residual`]
+//! is refused (`accepted = false`) rather than executed.
+
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::cpd::{register_nonrigid, CpdError, CpdParams, CpdResult};
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MatchParams {
+    /// Distance (m) within which an observed point counts as explained.
+    pub tau: f64,
+    /// Cap (m) on a single observed point's distance in the residual.
+    pub cap: f64,
+    pub min_coverage: f64,
+    pub max_residual: f64,
+}
+
+impl Default for MatchParams {
+    fn default() -> Self {
+        MatchParams { tau: 0.02, cap: 0.10, min_coverage: 0.80, max_residual: 0.015 }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MatchScore {
+    pub template: usize,
+    /// Mean capped distance observed -> warped template (m): the criterion.
+    pub residual: f64,
+    /// Share of observed points within tau of the warped template.
+    pub coverage: f64,
+    /// Mean distance warped template -> observed (m), for information.
+    pub template_fit: f64,
+    pub accepted: bool,
+}
+
+fn nearest(p: &Point3<f64>, cloud: &[Point3<f64>]) -> f64 {
+    cloud.iter().map(|q| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
+}
+
+/// Mean distance from each point to its nearest other point of the same cloud.
+pub fn mean_spacing(cloud: &[Point3<f64>]) -> f64 {
+    let s: f64 = cloud
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            cloud.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
+        })
+        .filter(|d| d.is_finite())
+        .sum();
+    s / cloud.len().max(1) as f64
+}
+
+/// Residual, coverage and template fit of a warped template against the
+/// observation. A template of a few hundred points is sparse (spacing ~5 cm on a
+/// chair), so distances to it are measured against its own spacing: `tau` is at
+/// least twice the template's mean nearest-neighbour spacing, and the residual
+/// threshold at least the spacing (an observed point midway between template
+/// points is that far from both even when the template sits perfectly).
+pub fn score(warped: &[Point3<f64>], observed: &[Point3<f64>], p: &MatchParams) -> (f64, f64, f64) {
+    let d: Vec<f64> = observed.par_iter().map(|q| nearest(q, warped)).collect();
+    let n = d.len().max(1) as f64;
+    let residual = d.iter().map(|v| v.min(p.cap)).sum::<f64>() / n;
+    let tau = p.tau.max(2.0 * mean_spacing(warped));
+    let coverage = d.iter().filter(|&&v| v <= tau).count() as f64 / n;
+    let fit = warped.par_iter().map(|w| nearest(w, observed)).sum::<f64>() / warped.len().max(1) as f64;
+    (residual, coverage, fit)
+}
+
+/// Register every template, score each, return the best's index, all scores
+/// (template order) and the best's registration.
+pub fn match_templates(
+    templates: &[Vec<Point3<f64>>],
+    observed: &[Point3<f64>],
+    cpd: &CpdParams,
+    p: &MatchParams,
+) -> Result<(usize, Vec<MatchScore>, CpdResult), CpdError> {
+    if templates.is_empty() {
+        return Err(CpdError::Empty { cloud: "template list" });
+    }
+    let mut scores = Vec::with_capacity(templates.len());
+    let mut best: Option<(usize, CpdResult)> = None;
+    for (i, t) in templates.iter().enumerate() {
+        let r = register_nonrigid(t, observed, cpd)?;
+        let (residual, coverage, template_fit) = score(&r.warped, observed, p);
+        let accepted = coverage >= p.min_coverage && residual <= p.max_residual.max(mean_spacing(&r.warped));
+        scores.push(MatchScore { template: i, residual, coverage, template_fit, accepted });
+        if best.as_ref().is_none_or(|(b, _)| residual < scores[*b].residual) {
+            best = Some((i, r));
+        }
+    }
+    let (i, r) = best.expect("at least one template");
+    Ok((i, scores, r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::chair::{Chair, ChairKind};
+    use geometry::sampling::sample_surface;
+
+    fn cloud(kind: ChairKind, seed: u64, n: usize) -> Vec<Point3<f64>> {
+        sample_surface(&Chair::generate(kind, seed).mesh(), n, 7).points
+    }
+
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "heavy (four registrations): run with cargo test --release")]
+    fn arched_chair_picks_the_arched_template() {
+        let templates = vec![cloud(ChairKind::Dining, 0, 400), cloud(ChairKind::Arched, 0, 400)];
+        for (kind, want) in [(ChairKind::Arched, 1), (ChairKind::Dining, 0)] {
+            let observed = cloud(kind, 5, 2500);
+            let (best, scores, _) = match_templates(&templates, &observed, &CpdParams::default(), &MatchParams::default()).unwrap();
+            eprintln!("{kind:?}: {scores:?} spacing {:.4}", mean_spacing(&templates[want]));
+            assert_eq!(best, want, "{kind:?} chose template {best}: {scores:?}");
+            // The right template explains clearly more of the observation.
+            assert!(scores[1 - want].residual > 1.03 * scores[want].residual, "{scores:?}");
+        }
+    }
+
+    #[test]
+    fn score_counts_unexplained_points() {
+        let warped: Vec<_> = (0..10).map(|i| Point3::new(i as f64 * 0.01, 0.0, 0.0)).collect();
+        let mut observed = warped.clone();
+        observed.push(Point3::new(0.0, 1.0, 0.0)); // far: capped at 0.1
+        let (res, cov, fit) = score(&warped, &observed, &MatchParams::default());
+        assert!((res - 0.1 / 11.0).abs() < 1e-12);
+        assert!((cov - 10.0 / 11.0).abs() < 1e-12);
+        assert!(fit.abs() < 1e-12);
+    }
+}
