@@ -60,7 +60,7 @@ impl DepthFrame {
     /// Depth at pixel (u, v) in metres, `None` where there was no return.
     pub fn depth_m(&self, u: u32, v: u32) -> Option<f64> {
         let d = self.depth_mm[v as usize * self.width as usize + u as usize];
-        (d != 0).then(|| d as f64 * 1e-3)
+        (d != 0).then_some(d as f64 * 1e-3)
     }
 
     /// Number of pixels with a return.

@@ -36,7 +36,7 @@ fn pillar() -> Vec<Point3<f64>> {
     v
 }
 
-fn write(dir: &PathBuf, name: &str, points: Vec<Point3<f64>>) -> PathBuf {
+fn write(dir: &std::path::Path, name: &str, points: Vec<Point3<f64>>) -> PathBuf {
     let p = dir.join(name);
     geometry::cloud_io::write_ply(&p, &PointCloud { points, normals: None }).unwrap();
     p

@@ -120,7 +120,7 @@ impl Grid {
             }
         }
         let extent = (0..3).map(|a| (hi[a] - lo[a]) / cell).fold(0.0, f64::max);
-        if !(extent < 1e6) {
+        if extent.is_nan() || extent >= 1e6 {
             return None;
         }
         let coord = |p: &Point3<f64>| [0, 1, 2].map(|a| ((p[a] - lo[a]) / cell).floor() as i32);
