@@ -53,3 +53,48 @@ fn dining_chair_lifts_with_grasps_on_leg_and_backrest_but_not_with_pads_on_air()
     assert!(!bad.verdict.lifted, "{:?}", bad.verdict);
     assert!(bad.verdict.lift_height < 0.01, "{:?}", bad.verdict);
 }
+
+#[test]
+fn friction_threshold_of_the_lift_follows_coulomb() {
+    // 4 pads x mu x 125 N against m g = 58.9 N: mu 0.1 gives 50 N (drops), 0.3 gives 150 N (holds)
+    let chair = Chair::generate(ChairKind::Dining, 3);
+    let body = ChairBody::from_chair(&chair, ChairMass::default()).unwrap();
+    let grasps = backrest_and_leg_grasps(&chair).unwrap();
+    let low = scripted_lift(&body, grasps, &LiftConfig { mu: 0.1, ..Default::default() }).unwrap();
+    assert!(!low.verdict.lifted, "{:?}", low.verdict);
+    let high = scripted_lift(&body, grasps, &LiftConfig { mu: 0.3, ..Default::default() }).unwrap();
+    assert!(high.verdict.lifted, "{:?}", high.verdict);
+}
+
+#[test]
+fn dining_chair_lifts_with_the_ur10_arms_and_not_with_pads_on_air() {
+    use sim::physics::arm_lift::arm_lift;
+    let cfg = LiftConfig::default();
+    let chair = Chair::generate(ChairKind::Dining, 3);
+    let body = ChairBody::from_chair(&chair, ChairMass::default()).unwrap();
+    // the highest grasp on the back post that arm b reaches at both ends of the lift
+    let bases = [sim::physics::ur10::base_pose('a').unwrap(), sim::physics::ur10::base_pose('b').unwrap()];
+    let reachable = |g: &[Isometry3<f64>; 2]| {
+        (0..2).all(|i| {
+            [0.0, cfg.lift_height].iter().all(|dz| {
+                let X = Isometry3::translation(0.0, 0.0, *dz) * g[i];
+                sim::physics::arm_lift::ik_nearest(&bases[i], &X, cfg.gripper.tcp_offset, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]).is_some()
+            })
+        })
+    };
+    let grasps = (0..12)
+        .map(|i| sim::physics::lift::back_post_and_leg_grasps(&chair, 0.03 + 0.03 * i as f64).unwrap())
+        .find(|g| reachable(g))
+        .expect("no reachable grasp on the back post");
+    eprintln!("back post grasp at z = {:.3}", grasps[1].translation.z);
+    let ok = arm_lift(&body, grasps, &cfg).unwrap();
+    eprintln!("arms held: {:?} rtf {:.1}", ok.verdict, ok.real_time_factor());
+    assert!(ok.verdict.lifted, "{:?}", ok.verdict);
+    let air = [
+        Isometry3::translation(0.15, 0.0, 0.0) * grasps[0],
+        Isometry3::translation(0.0, -0.1, 0.0) * grasps[1],
+    ];
+    let bad = arm_lift(&body, air, &cfg).unwrap();
+    eprintln!("arms air: {:?}", bad.verdict);
+    assert!(!bad.verdict.lifted, "{:?}", bad.verdict);
+}

@@ -191,3 +191,20 @@ fn frame(p: Vector3<f64>, y: Vector3<f64>, z: Vector3<f64>) -> Isometry3<f64> {
     let rot = nalgebra::UnitQuaternion::from_basis_unchecked(&[x, y, z]);
     Isometry3::from_parts(nalgebra::Translation3::from(p), rot)
 }
+
+/// Hand-placed grasps for the arms: gripper 0 (arm a) on the front-left leg as in
+/// [`backrest_and_leg_grasps`]; gripper 1 (arm b) on the top of the -y back post
+/// (the backrest's corner), approached horizontally along +y and closing across
+/// the post `from_top` metres below its top — the grasp from above is out of the
+/// UR10's reach from (-1, -1).
+pub fn back_post_and_leg_grasps(chair: &geometry::chair::Chair, from_top: f64) -> Option<[Isometry3<f64>; 2]> {
+    use geometry::chair::PartShape;
+    let [leg, _] = backrest_and_leg_grasps(chair)?;
+    let post = chair.parts.iter().find(|p| p.name == "back_post_right")?;
+    let PartShape::Cuboid { half_extents: h } = post.shape else { return None };
+    let axis = (post.X_WP.rotation * Vector3::z()).normalize();
+    let p = post.X_WP * Point3::new(0.0, 0.0, h.z - from_top.clamp(0.02, 2.0 * h.z));
+    let z = (Vector3::y() - axis * axis.y).normalize();
+    let y = axis.cross(&z).normalize();
+    Some([leg, frame(p.coords, y, z)])
+}

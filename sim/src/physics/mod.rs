@@ -24,3 +24,4 @@ pub mod ur10;
 pub mod chair_body;
 pub mod verdict;
 pub mod lift;
+pub mod arm_lift;

@@ -1,0 +1,134 @@
+//! The scripted lift driven by the two UR10 arms (DH multibodies, `ur10.rs`)
+//! instead of gantry mounts: the grasps are assigned to arm a (gripper 0) and b
+//! (gripper 1), the arms start at the analytic IK solution (control crate) of the
+//! open grasp nearest UR's "elbow up" home, and the TCPs' rise along +z is
+//! streamed as joint setpoints (IK every 10 ms, nearest solution to the previous)
+//! to joint motors limited to the UR10's efforts.
+#![allow(non_snake_case)]
+
+use super::bullet::{PhysicsError, World};
+use super::chair_body::ChairBody;
+use super::lift::{LiftConfig, LiftOutcome};
+use super::ur10;
+use super::verdict::{judge, Record, Sample};
+use control::kinematics::{solve_ik, Joints, UR10, UR10_LIMITS};
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::time::Instant;
+
+const HOME: Joints = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+
+/// IK of TCP pose `X_WG` for the arm at `X_WB`, nearest to `q_ref`.
+pub fn ik_nearest(X_WB: &Isometry3<f64>, X_WG: &Isometry3<f64>, tcp_offset: f64, q_ref: &Joints) -> Option<Joints> {
+    let X_BF = X_WB.inverse() * X_WG * Isometry3::translation(0.0, 0.0, -tcp_offset);
+    let r = solve_ik(&UR10, &X_BF, &UR10_LIMITS);
+    r.solutions
+        .iter()
+        .filter_map(|q| UR10_LIMITS.nearest_equivalent(q, q_ref))
+        .min_by(|a, b| dist(a, q_ref).total_cmp(&dist(b, q_ref)))
+}
+
+fn dist(a: &Joints, b: &Joints) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Run the lift with the arms. Errors if a grasp or the lift path is out of reach.
+pub fn arm_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig) -> Result<LiftOutcome, PhysicsError> {
+    let dt = cfg.dt;
+    let t_close = cfg.settle_s;
+    let t_lift = t_close + cfg.close_s;
+    let t_hold = t_lift + cfg.lift_s;
+    let t_end = t_hold + cfg.hold_s;
+    let n_steps = (t_end / dt).round() as u64;
+    let rise = |t: f64| {
+        let s = ((t - t_lift) / cfg.lift_s).clamp(0.0, 1.0);
+        cfg.lift_height * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5))
+    };
+    // joint setpoints every 10 ms
+    let bases = [ur10::base_pose('a').expect("arm a"), ur10::base_pose('b').expect("arm b")];
+    let n_way = (t_end / 0.01).ceil() as usize + 2;
+    let mut plans: Vec<Vec<Joints>> = Vec::new();
+    for g in 0..2 {
+        let mut q = ik_nearest(&bases[g], &grasps[g], cfg.gripper.tcp_offset, &HOME).ok_or_else(|| PhysicsError::BadArgument {
+            call: "arm lift",
+            detail: format!("grasp {g} is out of reach of arm {}", ['a', 'b'][g]),
+        })?;
+        let mut plan = Vec::with_capacity(n_way);
+        for i in 0..n_way {
+            let X = Isometry3::translation(0.0, 0.0, rise(i as f64 * 0.01)) * grasps[g];
+            q = ik_nearest(&bases[g], &X, cfg.gripper.tcp_offset, &q).ok_or_else(|| PhysicsError::BadArgument {
+                call: "arm lift",
+                detail: format!("lift path of arm {} leaves its reach at t = {:.2} s", ['a', 'b'][g], i as f64 * 0.01),
+            })?;
+            plan.push(q);
+        }
+        plans.push(plan);
+    }
+
+    let mut world = World::new()?;
+    let plane = world.add_plane_shape(Vector3::z(), 0.0)?;
+    let floor = world.add_rigid_body(plane, 0.0, Vector3::zeros(), &Isometry3::identity())?;
+    world.set_friction(floor, cfg.mu)?;
+    let shape = world.add_compound(&chair.pieces)?;
+    let body = world.add_rigid_body(shape, chair.mass, chair.inertia_diag, &chair.X_WI)?;
+    world.set_friction(body, 1.0)?;
+    let mut arms = Vec::new();
+    for g in 0..2 {
+        let (spec, links) = ur10::ur10_with_gripper(bases[g], &cfg.gripper);
+        let mb = world.add_multibody(&spec)?;
+        for o in mb.link_objects.iter().flatten() {
+            world.set_friction(*o, cfg.mu)?;
+        }
+        let mut joints = Vec::new();
+        for j in 0..6 {
+            world.set_joint_position(mb.id, links.joints[j], plans[g][0][j])?;
+            joints.push(world.add_motor(mb.id, links.joints[j], ur10::EFFORT[j] * dt)?);
+        }
+        let f = cfg.gripper.max_force * dt;
+        let mut pads = Vec::new();
+        for &p in &links.gripper.pads {
+            world.add_joint_limit(mb.id, p, 0.0, cfg.gripper.stroke())?;
+            let m = world.add_motor(mb.id, p, f)?;
+            world.set_motor(m, 0.0, 0.5, 0.0, 1.0, f)?;
+            pads.push(m);
+        }
+        let pad_objects = [mb.link_objects[links.gripper.pads[0]].expect("pad"), mb.link_objects[links.gripper.pads[1]].expect("pad")];
+        arms.push((mb, links, joints, pads, pad_objects));
+    }
+
+    let mut record = Record { samples: Vec::with_capacity((n_steps / 10) as usize + 1), t_grasped: t_lift };
+    let wall = Instant::now();
+    for k in 0..n_steps {
+        let t = (k + 1) as f64 * dt;
+        let w = t / 0.01;
+        let i = (w.floor() as usize).min(n_way - 2);
+        let f = (w - i as f64).clamp(0.0, 1.0);
+        for (g, (_, _, joints, pads, _)) in arms.iter().enumerate() {
+            for j in 0..6 {
+                let (a, b) = (plans[g][i][j], plans[g][i + 1][j]);
+                world.set_motor(joints[j], a + (b - a) * f, 0.2, (b - a) / 0.01, 1.0, ur10::EFFORT[j] * dt)?;
+            }
+            if k == (t_close / dt).round() as u64 {
+                for &m in pads {
+                    world.set_motor(m, 0.0, 0.0, cfg.gripper.closing_speed, 1.0, cfg.gripper.max_force * dt)?;
+                }
+            }
+        }
+        world.step(dt, 1)?;
+        if k % 10 == 9 || k + 1 == n_steps {
+            let X_WC = world.rigid_pose(body)?;
+            let mut p_W_pad = [[Point3::origin(); 2]; 2];
+            let mut pad_force = [[0.0; 2]; 2];
+            for (g, (mb, links, _, _, objs)) in arms.iter().enumerate() {
+                for j in 0..2 {
+                    p_W_pad[g][j] = Point3::from(world.link_pose(mb, Some(links.gripper.pads[j]))?.translation.vector);
+                    let c = world.contacts(body, objs[j])?;
+                    pad_force[g][j] = c.iter().filter(|c| c.distance < 1e-3).map(|c| c.impulse).sum::<f64>() / dt;
+                }
+            }
+            record.samples.push(Sample { t, lowest_z: chair.lowest_z(&X_WC), X_WC, p_W_pad, pad_force });
+        }
+    }
+    let wall_seconds = wall.elapsed().as_secs_f64();
+    let verdict = judge(&record, &cfg.verdict);
+    Ok(LiftOutcome { verdict, record, steps: n_steps, sim_seconds: n_steps as f64 * dt, wall_seconds })
+}
