@@ -13,10 +13,12 @@ use grasping::synthesis::{dual_similar, SynthesisParams};
 
 fn opts(seed: u64) -> BuildOptions {
     BuildOptions {
-        samples: 1000,
-        cloud_points: 5000,
+        samples: 800,
+        cloud_points: 4000,
         seed,
-        synthesis: SynthesisParams { max_grasps: 3, ..Default::default() },
+        // a small evaluation budget keeps the suite fast; the exact search is checked
+        // against the exhaustive one in synthesis::search's unit tests
+        synthesis: SynthesisParams { max_grasps: 3, max_evaluations: Some(60), ..Default::default() },
         ..Default::default()
     }
 }
