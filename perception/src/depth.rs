@@ -82,6 +82,8 @@ pub enum DepthError {
     BadPose(String),
     #[error("{name}: {message}")]
     Png { name: String, message: String },
+    #[error("depth_frame_t from camera {camera:?}: {what}")]
+    BadMessage { camera: String, what: String },
 }
 
 /// Back-projects every returned pixel of `frame` into the world frame:
@@ -255,6 +257,73 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
     })
 }
 
+/// The bus's `depth_frame_t` into a frame and its camera: the thin translation
+/// layer of a perception process (the pure code never sees the message). Every
+/// field is checked: size against the array, intrinsics, pose (unit quaternion),
+/// range, and no negative depth.
+pub fn frame_from_msg(msg: &lcmtypes::DepthFrame) -> Result<(DepthFrame, CameraInfo), DepthError> {
+    let bad = |what: String| DepthError::BadMessage { camera: msg.camera_name.clone(), what };
+    if msg.width <= 0 || msg.height <= 0 {
+        return Err(bad(format!("size {}x{}", msg.width, msg.height)));
+    }
+    let (w, h) = (msg.width as u32, msg.height as u32);
+    if msg.depth_mm.len() != h as usize || msg.depth_mm.iter().any(|r| r.len() != w as usize) {
+        return Err(bad(format!("depth_mm is not {h} rows of {w}")));
+    }
+    let q = msg.X_WC.quaternion;
+    let qn = (q.iter().map(|c| c * c).sum::<f64>()).sqrt();
+    if !((qn - 1.0).abs() < 1e-6) || msg.X_WC.position.iter().any(|c| !c.is_finite()) {
+        return Err(bad("X_WC is not a pose (quaternion not unit or position not finite)".into()));
+    }
+    if !(msg.min_range >= 0.0 && msg.max_range > msg.min_range) {
+        return Err(bad(format!("range {}..{} m", msg.min_range, msg.max_range)));
+    }
+    let mut depth_mm = Vec::with_capacity(w as usize * h as usize);
+    for row in &msg.depth_mm {
+        for &d in row {
+            if d < 0 {
+                return Err(bad(format!("negative depth {d} mm")));
+            }
+            depth_mm.push(d as u16);
+        }
+    }
+    let intrinsics = Intrinsics { width: w, height: h, fx: msg.fx, fy: msg.fy, cx: msg.cx, cy: msg.cy };
+    let frame = DepthFrame { width: w, height: h, depth_mm };
+    check_frame(&frame, &intrinsics)?;
+    let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
+    let X_WC = Isometry3::from_parts(Vector3::from(msg.X_WC.position).into(), rot);
+    let info = CameraInfo::new(&msg.camera_name, intrinsics, msg.min_range, msg.max_range, &X_WC);
+    Ok((frame, info))
+}
+
+/// A frame and its camera as the bus's `depth_frame_t` (what `chairlift-sim`
+/// publishes). Depths above i16::MAX mm (32.7 m) cannot be sent and become 0.
+pub fn frame_to_msg(frame: &DepthFrame, info: &CameraInfo, camera: i32, utime: i64) -> Result<lcmtypes::DepthFrame, DepthError> {
+    check_frame(frame, &info.intrinsics)?;
+    let X_WC = info.X_WC()?;
+    let q = X_WC.rotation.quaternion();
+    let depth_mm = frame
+        .depth_mm
+        .chunks(frame.width as usize)
+        .map(|row| row.iter().map(|&d| i16::try_from(d).unwrap_or(0)).collect())
+        .collect();
+    Ok(lcmtypes::DepthFrame {
+        utime,
+        camera,
+        camera_name: info.name.clone(),
+        width: frame.width as i32,
+        height: frame.height as i32,
+        fx: info.intrinsics.fx,
+        fy: info.intrinsics.fy,
+        cx: info.intrinsics.cx,
+        cy: info.intrinsics.cy,
+        X_WC: lcmtypes::Pose { position: info.position, quaternion: [q.w, q.i, q.j, q.k] },
+        min_range: info.min_depth,
+        max_range: info.max_depth,
+        depth_mm,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -313,6 +382,34 @@ mod tests {
         std::fs::write(&path, b"not a png").unwrap();
         assert!(matches!(read_depth_png(&path), Err(DepthError::Png { .. })));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn bus_message_round_trips_and_bad_ones_are_errors() {
+        let info = design_cameras().remove(1);
+        let mut depth_mm = vec![0u16; 640 * 480];
+        depth_mm[640 * 7 + 9] = 1500;
+        depth_mm[640 * 479 + 639] = 4000;
+        let frame = DepthFrame { width: 640, height: 480, depth_mm };
+        let msg = frame_to_msg(&frame, &info, 1, 42).unwrap();
+        assert_eq!(msg.depth_mm[7][9], 1500);
+        let (back, back_info) = frame_from_msg(&msg).unwrap();
+        assert_eq!(back, frame);
+        assert_eq!(back_info.name, info.name);
+        let (a, b) = (back_info.X_WC().unwrap(), info.X_WC().unwrap());
+        assert!((a.to_homogeneous() - b.to_homogeneous()).norm() < 1e-12);
+        let mut m = msg.clone();
+        m.depth_mm.pop();
+        assert!(matches!(frame_from_msg(&m), Err(DepthError::BadMessage { .. })));
+        let mut m = msg.clone();
+        m.X_WC.quaternion = [2.0, 0.0, 0.0, 0.0];
+        assert!(matches!(frame_from_msg(&m), Err(DepthError::BadMessage { .. })));
+        let mut m = msg.clone();
+        m.depth_mm[0][0] = -5;
+        assert!(frame_from_msg(&m).unwrap_err().to_string().contains("negative"));
+        let mut m = msg;
+        m.fx = 0.0;
+        assert!(matches!(frame_from_msg(&m), Err(DepthError::BadIntrinsics(_))));
     }
 
     #[test]
