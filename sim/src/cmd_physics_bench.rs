@@ -5,7 +5,24 @@
 use anyhow::{bail, Context, Result};
 use geometry::chair::{Chair, ChairSpec};
 use sim::physics::chair_body::{ChairBody, ChairMass};
-use sim::physics::lift::{backrest_and_leg_grasps, scripted_lift, LiftConfig};
+use nalgebra::Isometry3;
+use sim::physics::arm_lift::{arm_lift, ik_nearest};
+use sim::physics::lift::{back_post_and_leg_grasps, backrest_and_leg_grasps, scripted_lift, LiftConfig};
+use sim::physics::ur10;
+
+/// The highest grasp on the -y back post (plus the front-left leg) that both arms
+/// reach at the start and the end of the lift.
+fn arm_grasps(chair: &Chair, cfg: &LiftConfig) -> Option<[Isometry3<f64>; 2]> {
+    let bases = [ur10::base_pose('a')?, ur10::base_pose('b')?];
+    let home = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+    (0..12).filter_map(|i| back_post_and_leg_grasps(chair, 0.03 + 0.03 * i as f64)).find(|g| {
+        (0..2).all(|k| {
+            [0.0, cfg.lift_height].iter().all(|dz| {
+                ik_nearest(&bases[k], &(Isometry3::translation(0.0, 0.0, *dz) * g[k]), cfg.gripper.tcp_offset, &home).is_some()
+            })
+        })
+    })
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -24,6 +41,12 @@ pub struct Args {
     /// Number of repetitions (the table shows each and the best).
     #[arg(long, default_value_t = 3)]
     repeat: u32,
+    /// Solver iterations per step (20 converges the 125 N grip; 10 does not).
+    #[arg(long, default_value_t = 20)]
+    iterations: u32,
+    /// Drive the grippers with the two UR10 multibodies (IK setpoints) instead of gantry mounts.
+    #[arg(long)]
+    arms: bool,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -36,19 +59,23 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.dt > 0.0 && a.dt <= 0.002) {
         bail!("--dt {}: must be in (0, 0.002] s (1 kHz or finer)", a.dt);
     }
+    if a.iterations == 0 || a.iterations > 1000 {
+        bail!("--iterations {}: must be 1..=1000", a.iterations);
+    }
     if a.repeat == 0 || a.repeat > 100 {
         bail!("--repeat {}: must be 1..=100", a.repeat);
     }
     let chair = Chair::generate(a.chair.kind, a.chair.seed);
     let body = ChairBody::from_chair(&chair, ChairMass::Total(a.mass)).with_context(|| format!("chair {}", a.chair))?;
-    let Some(grasps) = backrest_and_leg_grasps(&chair) else {
-        bail!("chair {}: no front-left leg and backrest plate to place the scripted grasps on", a.chair);
+    let cfg = LiftConfig { mu: a.mu, dt: a.dt, solver_iterations: a.iterations, ..Default::default() };
+    let grasps = if a.arms { arm_grasps(&chair, &cfg) } else { backrest_and_leg_grasps(&chair) };
+    let Some(grasps) = grasps else {
+        bail!("chair {}: no front-left leg and backrest (reachable by the arms) to place the scripted grasps on", a.chair);
     };
-    let cfg = LiftConfig { mu: a.mu, dt: a.dt, ..Default::default() };
     let mut rows = Vec::new();
     for _ in 0..a.repeat {
-        let out = scripted_lift(&body, grasps, &cfg).context("lift simulation")?;
-        rows.push(out);
+        let out = if a.arms { arm_lift(&body, grasps, &cfg) } else { scripted_lift(&body, grasps, &cfg) };
+        rows.push(out.context("lift simulation")?);
     }
     let best = rows.iter().map(|r| r.real_time_factor()).fold(0.0, f64::max);
     let last = rows.last().expect("repeat >= 1");
@@ -59,8 +86,10 @@ pub fn run(a: Args) -> Result<()> {
             .collect();
         let v = serde_json::json!({
             "chair": a.chair.to_string(),
+            "driver": if a.arms { "ur10" } else { "gantry" },
             "dt": a.dt,
             "mu": a.mu,
+            "solver_iterations": a.iterations,
             "pieces": body.pieces.len(),
             "runs": runs,
             "best_real_time_factor": best,
@@ -68,9 +97,18 @@ pub fn run(a: Args) -> Result<()> {
             "reason": last.verdict.reason,
             "verdict": last.verdict,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        use std::io::Write;
+        writeln!(std::io::stdout(), "{}", serde_json::to_string_pretty(&v)?).context("writing JSON to stdout")?;
     } else {
-        println!("lift scene: chair {} ({} convex pieces, {:.1} kg), 2 grippers, dt {} s, mu {}", a.chair, body.pieces.len(), body.mass, a.dt, a.mu);
+        println!(
+            "lift scene: chair {} ({} convex pieces, {:.1} kg), 2 grippers on {}, dt {} s, mu {}",
+            a.chair,
+            body.pieces.len(),
+            body.mass,
+            if a.arms { "UR10 arms" } else { "gantry mounts" },
+            a.dt,
+            a.mu
+        );
         println!("{:>4} {:>7} {:>8} {:>8} {:>7}", "run", "steps", "sim s", "wall s", "RTF");
         for (i, r) in rows.iter().enumerate() {
             println!("{:>4} {:>7} {:>8.2} {:>8.3} {:>6.1}x", i + 1, r.steps, r.sim_seconds, r.wall_seconds, r.real_time_factor());

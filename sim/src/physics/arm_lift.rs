@@ -65,6 +65,7 @@ pub fn arm_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig
     }
 
     let mut world = World::new()?;
+    world.set_solver_iterations(cfg.solver_iterations)?;
     let plane = world.add_plane_shape(Vector3::z(), 0.0)?;
     let floor = world.add_rigid_body(plane, 0.0, Vector3::zeros(), &Isometry3::identity())?;
     world.set_friction(floor, cfg.mu)?;

@@ -31,6 +31,8 @@ pub struct LiftConfig {
     pub hold_s: f64,
     /// Force limit of each gantry axis (N).
     pub mount_force: f64,
+    /// Sequential-impulse iterations per step.
+    pub solver_iterations: u32,
     pub verdict: VerdictParams,
 }
 
@@ -46,6 +48,7 @@ impl Default for LiftConfig {
             lift_s: 1.5,
             hold_s: 2.2,
             mount_force: 2000.0,
+            solver_iterations: 20,
             verdict: VerdictParams::default(),
         }
     }
@@ -81,6 +84,7 @@ struct Rig {
 pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig) -> Result<LiftOutcome, PhysicsError> {
     let dt = cfg.dt;
     let mut world = World::new()?;
+    world.set_solver_iterations(cfg.solver_iterations)?;
     let plane = world.add_plane_shape(Vector3::z(), 0.0)?;
     let floor = world.add_rigid_body(plane, 0.0, Vector3::zeros(), &Isometry3::identity())?;
     world.set_friction(floor, cfg.mu)?;
