@@ -188,3 +188,47 @@ pub fn mesh_mass_properties(mesh: &TriMesh) -> (f64, Point3<f64>, Matrix3<f64>) 
     let inertia = Matrix3::identity() * second_c.trace() - second_c;
     (vol, Point3::from(com), inertia)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::chair::ChairKind;
+
+    #[test]
+    fn mesh_mass_properties_agree_with_the_parts_of_a_procedural_chair() {
+        let chair = Chair::generate(ChairKind::Dining, 3);
+        let parts = chair.mass_properties(1.0);
+        let (vol, com, inertia) = mesh_mass_properties(&chair.mesh());
+        assert!((vol - parts.mass).abs() < 1e-9 * parts.mass.max(1.0) + 1e-6, "{vol} vs {}", parts.mass);
+        assert!((com - parts.com).norm() < 1e-6, "{com} vs {}", parts.com);
+        assert!((inertia - parts.inertia_W).norm() < 1e-6 * parts.inertia_W.norm().max(1.0) + 1e-9);
+    }
+
+    #[test]
+    fn principal_frame_diagonalises_the_inertia() {
+        let chair = Chair::generate(ChairKind::Armchair, 1);
+        let body = ChairBody::from_chair(&chair, ChairMass::Total(6.0)).unwrap();
+        let mp = chair.mass_properties(1.0);
+        let R = body.X_WI.rotation.to_rotation_matrix();
+        let I_W = mp.inertia_W * (6.0 / mp.mass);
+        let D = R.matrix().transpose() * I_W * R.matrix();
+        assert!((D - Matrix3::from_diagonal(&body.inertia_diag)).norm() < 1e-9 * D.norm());
+        assert!(ChairBody::from_chair(&chair, ChairMass::Density(-1.0)).is_err());
+    }
+
+    #[test]
+    fn vhacd_pieces_cover_a_mesh_chair_and_keep_its_mass() {
+        let chair = Chair::generate(ChairKind::Stool, 2);
+        let mesh = chair.mesh();
+        let body = ChairBody::from_mesh(&mesh, ChairMass::Total(6.0)).unwrap();
+        assert!((body.mass - 6.0).abs() < 1e-9);
+        assert!(!body.pieces.is_empty());
+        // the hulls' support points span the mesh's bounding box (within a voxel)
+        let (lo, hi) = mesh.aabb();
+        let pts: Vec<Point3<f64>> = body.support_I.iter().map(|p| body.X_WI * p).collect();
+        let zmin = pts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        let zmax = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+        let tol = 0.03 * (hi - lo).norm();
+        assert!((zmin - lo.z).abs() < tol && (zmax - hi.z).abs() < tol, "{zmin}..{zmax} vs {}..{}", lo.z, hi.z);
+    }
+}
