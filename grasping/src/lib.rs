@@ -6,6 +6,7 @@ pub mod gripper;
 pub mod hypothesis;
 pub mod synthesis;
 pub mod transfer;
+pub mod detect;
 pub mod database;
 pub mod build;
 pub mod picture;

@@ -20,6 +20,8 @@ enum Command {
     BuildDb(cli::build_db::BuildDbArgs),
     /// Print (or draw) a grasp database.
     ShowDb(cli::show_db::ShowDbArgs),
+    /// Detect ranked dual grasps on an observed object cloud (template matching, CPD, transfer, reachability).
+    Detect(cli::detect::DetectArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +30,7 @@ fn main() -> ExitCode {
         Command::Sample(a) => cli::sample::run(a),
         Command::BuildDb(a) => cli::build_db::run(a),
         Command::ShowDb(a) => cli::show_db::run(a),
+        Command::Detect(a) => cli::detect::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 //! DESIGN.md §6 shared with `detect`.
 
 pub mod build_db;
+pub mod detect;
 pub mod json;
 pub mod sample;
 pub mod show_db;

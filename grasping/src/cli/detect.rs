@@ -1,0 +1,106 @@
+//! `detect --db DB --cloud O.ply [--json] [--seed S]`: ranked dual grasps on an
+//! observed object cloud (DESIGN.md §6). JSON keys: `template`, `registration`
+//! (iterations, sigma2, seconds, residual, fit, coverage, confidence, accepted),
+//! `grasps` (ranked; the show-db shape plus `reach`, `score`, `template_rank`),
+//! `dropped`, `scores` (every template), `seconds` (per step).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use serde_json::{json, Value};
+
+use super::json::dual_json;
+use crate::detect::{detect, DetectParams, DetectResult};
+
+#[derive(Debug, clap::Args)]
+pub struct DetectArgs {
+    /// Grasp database file (build-db).
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Observed object cloud in the world frame (PLY, e.g. from `chairlift-perception segment`).
+    #[arg(long)]
+    pub cloud: PathBuf,
+    /// Machine-readable result on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed of the registration's random eigensolver start.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Only list grasps both arms can reach (default: unreachable ones follow the reachable ones).
+    #[arg(long)]
+    pub only_reachable: bool,
+    /// Skip the reachability check (no `reach` per grasp).
+    #[arg(long)]
+    pub no_reach: bool,
+}
+
+pub fn result_json(r: &DetectResult) -> Value {
+    let grasps: Vec<Value> = r
+        .grasps
+        .iter()
+        .map(|g| {
+            let arms = g.arms();
+            let mut v = dual_json(&g.grasp, [arms[0].map(|a| a.name()), arms[1].map(|a| a.name())]);
+            v["score"] = json!(g.score);
+            v["template_rank"] = json!(g.template_rank);
+            v["reachable"] = json!(g.reach.as_ref().map(|x| x.reachable));
+            v["q_reach"] = json!(g.reach.as_ref().map(|x| x.q_reach));
+            v["reach"] = serde_json::to_value(&g.reach).unwrap_or(Value::Null);
+            v
+        })
+        .collect();
+    json!({
+        "template": r.template,
+        "registration": r.registration,
+        "scores": r.scores,
+        "grasps": grasps,
+        "reachable": r.grasps.iter().filter(|g| g.reachable()).count(),
+        "dropped": r.dropped,
+        "seconds": r.seconds,
+    })
+}
+
+pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
+    let templates = crate::database::load(&a.db).context("--db")?;
+    let cloud = geometry::cloud_io::read_ply(&a.cloud).with_context(|| format!("--cloud {}", a.cloud.display()))?;
+    let mut p = DetectParams { only_reachable: a.only_reachable, ..Default::default() };
+    p.cpd.seed = a.seed;
+    if a.no_reach {
+        p.reach = None;
+    }
+    let r = detect(&templates, &cloud.points, &p).with_context(|| format!("detect on {}", a.cloud.display()))?;
+    let mut out = std::io::stdout().lock();
+    let written = (|| -> std::io::Result<()> {
+        if a.json {
+            writeln!(out, "{}", result_json(&r))?;
+        } else {
+            let g = &r.registration;
+            writeln!(
+                out,
+                "template {} (residual {:.4} m, coverage {:.2}, confidence {:.2}{}); CPD {} iterations, {:.3} s",
+                r.template, g.residual, g.coverage, g.confidence, if g.accepted { "" } else { ", REFUSED" }, g.iterations, g.seconds
+            )?;
+            let d = &r.dropped;
+            writeln!(
+                out,
+                "{} of {} grasps transferred (dropped: {} open collision, {} no contact, {} grippers collide, {} no force closure, {} degenerate, {} unreachable)",
+                r.grasps.len(), d.template_grasps, d.open_collision, d.no_contact, d.grippers_collide, d.no_force_closure, d.degenerate, d.unreachable
+            )?;
+            for (k, x) in r.grasps.iter().enumerate() {
+                let p: Vec<String> = x.grasp.arms.iter().map(|a| { let v = a.X_WG.translation.vector; format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z) }).collect();
+                let reach = match &x.reach {
+                    Some(rr) => format!("{} Q_reach {:.3}", if rr.reachable { "reachable" } else { "unreachable" }, rr.q_reach),
+                    None => "reach not checked".into(),
+                };
+                writeln!(out, "  {k:2}: score {:.4}  Q {:.4}  eps {:.4}  {reach}  {} + {}", x.score, x.grasp.q, x.grasp.epsilon, p[0], p[1])?;
+            }
+            writeln!(out, "{:.3} s (matching {:.3}, transfer {:.3}, reachability {:.3})", r.seconds.total, r.seconds.matching, r.seconds.transfer, r.seconds.reachability)?;
+        }
+        out.flush()
+    })();
+    match written {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("writing to stdout"),
+    }
+}

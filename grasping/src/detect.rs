@@ -1,0 +1,399 @@
+//! Online grasp detection (DESIGN.md §3 steps 9-13): observed object cloud +
+//! grasp database -> chosen template, registration statistics, confidence and
+//! the ranked transferred dual grasps with their reachability.
+//!
+//! Steps, each a helper below:
+//! 1. [`match_template`]: every template's camera-facing points
+//!    ([`perception::registration::visibility`]) are registered onto the cloud
+//!    by non-rigid CPD ([`register_visible`]; the hidden points follow the
+//!    fitted field, so a seat seen from above is not pulled down by its
+//!    underside). The template whose warped cloud leaves the least of the
+//!    observation unexplained wins (mean capped observed -> warped distance,
+//!    [`perception::registration::matching::score`]); coverage and residual
+//!    are the confidence (`accepted = false` refuses a bad fit).
+//! 2. [`Warp`] F from the chosen template's points to their registered
+//!    positions; the reconstruction is the template mesh with its vertices
+//!    moved by F ([`warp_mesh`]).
+//! 3. [`transfer_dual`]: both TCP frames through F ([`transfer_pose`]), then on
+//!    the reconstruction: the opened gripper must not collide, each finger is
+//!    closed again until its pad touches ([`close_fingers`]: new contacts), the
+//!    two grippers must not touch each other, and the four contacts must be in
+//!    force closure ([`analyse_grasp`], centre of mass carried by F, torque
+//!    scale r recomputed on the reconstruction). Q is recomputed with the
+//!    template's synthesis weights. Anything else is dropped and counted.
+//! 4. [`rank`]: each survivor gets the UR10 cell's reachability
+//!    ([`control::reach::assess_dual`]: nearest arm, IK within limits, arm
+//!    collisions with the reconstructed chair, floor and other arm along approach
+//!    and lift) and Q_reach. Ranking score = Q + `w_reach` · Q_reach; reachable
+//!    grasps first, then unreachable ones (or these are removed when
+//!    `only_reachable`).
+//!
+//! Decision (DESIGN.md is silent): Q and Q_reach are added with weight 1 — both
+//! are O(1) numbers (Q ≈ 0.5·distance/diagonal + v1, Q_reach in [0, 1]).
+
+use std::time::Instant;
+
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use control::cell::ArmId;
+use control::collision::{ChairObstacle, Scene};
+use control::reach::{assess_dual, DualReach, ReachConfig};
+use perception::registration::matching::{score, MatchParams, MatchScore};
+use perception::registration::visibility::facing_cameras;
+use perception::registration::{register_visible, CpdError, CpdParams, CpdStatus};
+
+use crate::analysis::{analyse_grasp, Contact, ContactModel};
+use crate::database::Template;
+use crate::hypothesis::collision::grippers_collide;
+use crate::hypothesis::{close_fingers, ChairCollider};
+use crate::synthesis::{ArmGrasp, DualGrasp};
+use crate::transfer::{transfer_pose, warp_mesh, Warp, WarpOrder};
+
+/// The cameras of DESIGN.md §1 (world frame).
+pub const CAMERAS: [[f64; 3]; 2] = [[1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]];
+
+/// Parameters of a detection.
+#[derive(Debug, Clone)]
+pub struct DetectParams {
+    pub cpd: CpdParams,
+    pub matching: MatchParams,
+    /// Camera positions for the visibility mask; empty: register every template point.
+    pub cameras: Vec<Point3<f64>>,
+    /// A template point is visible when its normal faces a camera by more than this cosine.
+    pub visible_min_cos: f64,
+    /// Neighbours of the warp F.
+    pub warp_k: usize,
+    pub warp_order: WarpOrder,
+    /// Lever of the frame transfer L(r) = F(alpha r + p) - F(p) (m).
+    pub alpha: f64,
+    /// Reachability in the UR10 cell; `None` skips it (no `reach` per grasp).
+    pub reach: Option<ReachConfig>,
+    /// Weight of Q_reach in the ranking score.
+    pub w_reach: f64,
+    /// Remove unreachable grasps instead of listing them after the reachable ones.
+    pub only_reachable: bool,
+}
+
+impl Default for DetectParams {
+    fn default() -> Self {
+        DetectParams {
+            cpd: CpdParams::default(),
+            matching: MatchParams::default(),
+            cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
+            visible_min_cos: 0.05,
+            warp_k: 10,
+            warp_order: WarpOrder::Linear,
+            alpha: 0.02,
+            reach: Some(ReachConfig::default()),
+            w_reach: 1.0,
+            only_reachable: false,
+        }
+    }
+}
+
+/// Why a detection could not run at all (a bad fit or no grasp is a result, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum DetectError {
+    #[error("observed cloud is empty")]
+    EmptyCloud,
+    #[error("observed cloud: point {0} is not finite")]
+    NonFinite(usize),
+    #[error("grasp database holds no template")]
+    NoTemplate,
+    #[error("template {name:?}: {message}")]
+    Template { name: String, message: String },
+    #[error("registration of template {name:?}: {source}")]
+    Registration { name: String, source: CpdError },
+    #[error("invalid parameter: {0}")]
+    Parameter(String),
+}
+
+/// Registration statistics and confidence of the chosen template.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegistrationReport {
+    pub iterations: usize,
+    /// Final sigma² in the normalised coordinates CPD ran in, and in m².
+    pub sigma2: f64,
+    pub sigma2_m2: f64,
+    pub seconds: f64,
+    pub status: CpdStatus,
+    /// Template points registered (camera-facing) of all template points.
+    pub visible_points: usize,
+    pub template_points: usize,
+    /// Mean capped distance observed -> warped template (m): the matching criterion.
+    pub residual: f64,
+    /// Mean distance warped template -> observed (m).
+    pub fit: f64,
+    /// Share of observed points explained by the warped template.
+    pub coverage: f64,
+    /// Confidence in [0, 1]: coverage scaled down as the residual exceeds its limit.
+    pub confidence: f64,
+    /// False: the fit is too poor to execute (coverage or residual out of bounds).
+    pub accepted: bool,
+}
+
+/// Transferred grasps that did not survive, by reason.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct DropCounts {
+    pub template_grasps: usize,
+    /// F collapsed a frame.
+    pub degenerate: usize,
+    /// The opened gripper intersects the reconstruction.
+    pub open_collision: usize,
+    /// A finger closed without its pad touching, or its link touched first.
+    pub no_contact: usize,
+    /// The two closed grippers intersect.
+    pub grippers_collide: usize,
+    pub no_force_closure: usize,
+    /// Removed as unreachable (`only_reachable`).
+    pub unreachable: usize,
+}
+
+/// One transferred, re-simulated dual grasp.
+#[derive(Debug, Clone)]
+pub struct DetectedGrasp {
+    /// Contacts, metrics and Q on the reconstruction.
+    pub grasp: DualGrasp,
+    /// Rank of the grasp in the template's database list.
+    pub template_rank: usize,
+    pub reach: Option<DualReach>,
+    /// Ranking score: Q + w_reach · Q_reach.
+    pub score: f64,
+}
+
+impl DetectedGrasp {
+    pub fn reachable(&self) -> bool {
+        self.reach.as_ref().is_some_and(|r| r.reachable)
+    }
+    /// The assigned arm of each of the two grippers.
+    pub fn arms(&self) -> [Option<ArmId>; 2] {
+        match &self.reach {
+            Some(r) => [Some(r.grasps[0].arm), Some(r.grasps[1].arm)],
+            None => [None, None],
+        }
+    }
+}
+
+/// Seconds per step.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct DetectSeconds {
+    pub matching: f64,
+    pub transfer: f64,
+    pub reachability: f64,
+    pub total: f64,
+}
+
+/// What a detection found.
+#[derive(Debug, Clone)]
+pub struct DetectResult {
+    pub template: String,
+    pub template_index: usize,
+    /// Every template's matching score (database order).
+    pub scores: Vec<MatchScore>,
+    pub registration: RegistrationReport,
+    /// Ranked: reachable first, then by score.
+    pub grasps: Vec<DetectedGrasp>,
+    pub dropped: DropCounts,
+    /// The chosen template's cloud after registration (template order).
+    pub warped_cloud: Vec<Point3<f64>>,
+    /// The reconstructed chair (template mesh warped by F).
+    pub reconstruction: geometry::TriMesh,
+    pub seconds: DetectSeconds,
+}
+
+/// Step 1's outcome for the winner.
+struct Matched {
+    index: usize,
+    scores: Vec<MatchScore>,
+    warped: Vec<Point3<f64>>,
+    registration: RegistrationReport,
+}
+
+fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<(), DetectError> {
+    if observed.is_empty() {
+        return Err(DetectError::EmptyCloud);
+    }
+    if let Some(i) = observed.iter().position(|q| !q.coords.iter().all(|v| v.is_finite())) {
+        return Err(DetectError::NonFinite(i));
+    }
+    if templates.is_empty() {
+        return Err(DetectError::NoTemplate);
+    }
+    for t in templates {
+        if t.cloud.points.is_empty() {
+            return Err(DetectError::Template { name: t.name.clone(), message: "template cloud is empty".into() });
+        }
+        if t.mesh.triangles.is_empty() {
+            return Err(DetectError::Template { name: t.name.clone(), message: "template mesh has no triangles".into() });
+        }
+    }
+    if !(p.alpha.is_finite() && p.alpha > 0.0) {
+        return Err(DetectError::Parameter(format!("alpha = {} must be positive", p.alpha)));
+    }
+    if !(p.w_reach.is_finite() && p.w_reach >= 0.0) {
+        return Err(DetectError::Parameter(format!("w_reach = {} must be non-negative", p.w_reach)));
+    }
+    if p.warp_k == 0 {
+        return Err(DetectError::Parameter("warp_k must be at least 1".into()));
+    }
+    Ok(())
+}
+
+/// Step 1: register every template's visible part, keep the best explanation.
+fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
+    let mut best: Option<Matched> = None;
+    let mut scores = Vec::with_capacity(templates.len());
+    for (i, t) in templates.iter().enumerate() {
+        let pts = &t.cloud.points;
+        let mut visible = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, &t.cloud.normals, &p.cameras, p.visible_min_cos) };
+        // a template seen from nowhere (odd normals) is registered whole rather than not at all
+        if visible.iter().filter(|v| **v).count() < 10.min(pts.len()) {
+            visible = vec![true; pts.len()];
+        }
+        let r = register_visible(pts, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
+        let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
+        let max_residual = p.matching.max_residual.max(perception::registration::matching::mean_spacing(&r.warped));
+        let accepted = coverage >= p.matching.min_coverage && residual <= max_residual;
+        let confidence = (coverage * (max_residual / residual.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
+        scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, accepted });
+        if best.as_ref().is_none_or(|b| residual < b.registration.residual) {
+            best = Some(Matched {
+                index: i,
+                scores: Vec::new(),
+                warped: r.warped,
+                registration: RegistrationReport {
+                    iterations: r.stats.iterations,
+                    sigma2: r.stats.sigma2,
+                    sigma2_m2: r.stats.sigma2_input_units,
+                    seconds: r.stats.seconds,
+                    status: r.status,
+                    visible_points: visible.iter().filter(|v| **v).count(),
+                    template_points: pts.len(),
+                    residual,
+                    fit,
+                    coverage,
+                    confidence,
+                    accepted,
+                },
+            });
+        }
+    }
+    let mut m = best.expect("validated: at least one template");
+    m.scores = scores;
+    Ok(m)
+}
+
+/// Why one transferred grasp was dropped.
+enum Drop {
+    Degenerate,
+    OpenCollision,
+    NoContact,
+    GrippersCollide,
+    NoForceClosure,
+}
+
+/// Step 3 for one dual grasp.
+fn transfer_dual(g: &DualGrasp, t: &Template, warp: &Warp, collider: &ChairCollider, model: &ContactModel, d_bbox: f64, alpha: f64) -> Result<DualGrasp, Drop> {
+    let gr = &t.gripper;
+    let mut arms = Vec::with_capacity(2);
+    for a in &g.arms {
+        let X_WG = transfer_pose(warp, &a.X_WG, alpha).map_err(|_| Drop::Degenerate)?;
+        if collider.gripper_collides(&X_WG, gr, gr.max_opening / 2.0, gr.max_opening / 2.0) {
+            return Err(Drop::OpenCollision);
+        }
+        let (contacts, closed_y) = close_fingers(collider, gr, &X_WG).map_err(|_| Drop::NoContact)?;
+        arms.push(ArmGrasp { X_WG, contacts, closed_y });
+    }
+    let (a0, a1) = (arms[0].clone(), arms[1].clone());
+    if grippers_collide(gr, &a0.X_WG, a0.closed_y, &a1.X_WG, a1.closed_y) {
+        return Err(Drop::GrippersCollide);
+    }
+    let contacts: Vec<Contact> = a0.contacts.iter().chain(a1.contacts.iter()).copied().collect();
+    let quality = analyse_grasp(&contacts, model);
+    if !quality.force_closure {
+        return Err(Drop::NoForceClosure);
+    }
+    let dist = (a0.X_WG.translation.vector - a1.X_WG.translation.vector).norm();
+    let q = t.synthesis.w_v1 * quality.v1 + t.synthesis.w_dist * dist / d_bbox;
+    Ok(DualGrasp { q, v1: quality.v1, epsilon: quality.epsilon, arms: [a0, a1] })
+}
+
+/// Step 4: reachability, score, order.
+fn rank(grasps: Vec<(usize, DualGrasp)>, recon: &geometry::TriMesh, p: &DetectParams, dropped: &mut DropCounts) -> Result<Vec<DetectedGrasp>, DetectError> {
+    let mut out: Vec<DetectedGrasp> = match &p.reach {
+        Some(cfg) => {
+            let obstacle = ChairObstacle::from_mesh(recon).map_err(|e| DetectError::Template { name: "reconstruction".into(), message: e.to_string() })?;
+            let scene = Scene::ur10_cell(Some(obstacle));
+            grasps
+                .into_par_iter()
+                .map(|(rank, g)| {
+                    let reach = assess_dual(&scene, &[g.arms[0].X_WG, g.arms[1].X_WG], [None, None], cfg);
+                    let score = g.q + p.w_reach * reach.q_reach;
+                    DetectedGrasp { grasp: g, template_rank: rank, reach: Some(reach), score }
+                })
+                .collect()
+        }
+        None => grasps.into_iter().map(|(rank, g)| DetectedGrasp { score: g.q, grasp: g, template_rank: rank, reach: None }).collect(),
+    };
+    out.sort_by(|a, b| b.reachable().cmp(&a.reachable()).then(b.score.total_cmp(&a.score)).then(a.template_rank.cmp(&b.template_rank)));
+    if p.only_reachable && p.reach.is_some() {
+        let before = out.len();
+        out.retain(|g| g.reachable());
+        dropped.unreachable = before - out.len();
+    }
+    Ok(out)
+}
+
+/// Detect dual grasps on an observed object cloud (world frame) from a database.
+pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<DetectResult, DetectError> {
+    let t0 = Instant::now();
+    validate(templates, observed, p)?;
+
+    let m = match_template(templates, observed, p)?;
+    let t = &templates[m.index];
+    let t1 = Instant::now();
+
+    let bad = |message: String| DetectError::Template { name: t.name.clone(), message };
+    let warp = Warp::new(&t.cloud.points, &m.warped, p.warp_k, p.warp_order).map_err(|e| bad(e.to_string()))?;
+    let recon = geometry::TriMesh { vertices: warp_mesh(&t.mesh.vertices, &warp), triangles: t.mesh.triangles.clone() };
+    let collider = ChairCollider::new(&recon).map_err(|e| bad(format!("reconstruction: {e}")))?;
+    let com = warp.apply(&t.contact_model.com);
+    let r = recon.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
+    if !(r.is_finite() && r > 0.0) {
+        return Err(bad("reconstruction has no extent".into()));
+    }
+    let model = ContactModel { mu: t.contact_model.mu, com, r };
+    let (lo, hi) = recon.aabb();
+    let d_bbox = (hi - lo).norm().max(1e-9);
+    let outcomes: Vec<Result<DualGrasp, Drop>> = t.grasps.par_iter().map(|g| transfer_dual(g, t, &warp, &collider, &model, d_bbox, p.alpha)).collect();
+    let mut dropped = DropCounts { template_grasps: t.grasps.len(), ..Default::default() };
+    let mut kept = Vec::new();
+    for (k, o) in outcomes.into_iter().enumerate() {
+        match o {
+            Ok(g) => kept.push((k, g)),
+            Err(Drop::Degenerate) => dropped.degenerate += 1,
+            Err(Drop::OpenCollision) => dropped.open_collision += 1,
+            Err(Drop::NoContact) => dropped.no_contact += 1,
+            Err(Drop::GrippersCollide) => dropped.grippers_collide += 1,
+            Err(Drop::NoForceClosure) => dropped.no_force_closure += 1,
+        }
+    }
+    let t2 = Instant::now();
+
+    let grasps = rank(kept, &recon, p, &mut dropped)?;
+    let t3 = Instant::now();
+    let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
+    Ok(DetectResult {
+        template: t.name.clone(),
+        template_index: m.index,
+        scores: m.scores,
+        registration: m.registration,
+        grasps,
+        dropped,
+        warped_cloud: m.warped,
+        reconstruction: recon,
+        seconds: DetectSeconds { matching: s(t0, t1), transfer: s(t1, t2), reachability: s(t2, t3), total: s(t0, t3) },
+    })
+}
