@@ -397,3 +397,18 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
         seconds: DetectSeconds { matching: s(t0, t1), transfer: s(t1, t2), reachability: s(t2, t3), total: s(t0, t3) },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_input_is_an_error_not_a_panic() {
+        let p = DetectParams::default();
+        assert!(matches!(detect(&[], &[Point3::origin()], &p), Err(DetectError::NoTemplate)));
+        assert!(matches!(detect(&[], &[], &p), Err(DetectError::EmptyCloud)));
+        let nan = [Point3::origin(), Point3::new(f64::NAN, 0.0, 0.0)];
+        assert!(matches!(detect(&[], &nan, &p), Err(DetectError::NonFinite(1))));
+        assert_eq!(DetectError::EmptyCloud.to_string(), "observed cloud is empty");
+    }
+}

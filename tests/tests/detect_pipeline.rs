@@ -4,9 +4,7 @@
 //! Checked against the true chair, independently of the detector: the right
 //! template, the warped template on the true surface, grasps in force closure
 //! on the reconstruction (hull and LP), TCPs and contacts on the true chair,
-//! ranking order, and the CLI's bad-input errors.
-
-use std::process::Command;
+//! and the ranking order (the CLI's bad input: grasping/tests/detect_cli.rs).
 
 use geometry::chair::{Chair, ChairKind};
 use geometry::sampling::sample_surface;
@@ -101,46 +99,4 @@ fn unseen_dining_chair_gets_the_dining_template_and_closed_reachable_grasps() {
         }
     }
     eprintln!("{} grasps, {} reachable; detect {:.3} s", r.grasps.len(), r.grasps.iter().filter(|g| g.reachable()).count(), r.seconds.total);
-}
-
-#[test]
-fn detect_cli_refuses_bad_input_with_one_error() {
-    let dir = std::env::temp_dir().join(format!("detect-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let db = dir.join("db");
-    grasping::database::save(&db, &[]).unwrap();
-    let corrupt = dir.join("corrupt");
-    let mut bytes = std::fs::read(&db).unwrap();
-    let n = bytes.len();
-    bytes[n - 6] ^= 0xff;
-    std::fs::write(&corrupt, bytes).unwrap();
-    let empty_cloud = dir.join("empty.ply");
-    std::fs::write(&empty_cloud, "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n").unwrap();
-    let cloud = dir.join("cloud.ply");
-    geometry::cloud_io::write_ply(&cloud, &sample_surface(&Chair::generate(ChairKind::Dining, 2).mesh(), 500, 1)).unwrap();
-    let bin = grasping_bin();
-    for (dbp, cp, want) in [
-        (dir.join("missing"), cloud.clone(), "missing"),
-        (corrupt.clone(), cloud.clone(), "corrupt"),
-        (db.clone(), empty_cloud.clone(), "empty"),
-        (db.clone(), cloud.clone(), "no template"),
-    ] {
-        let out = Command::new(&bin).args(["detect", "--json", "--db"]).arg(&dbp).arg("--cloud").arg(&cp).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{want}: {err}");
-        assert!(out.stdout.is_empty(), "{want}: output on stdout");
-        assert_eq!(err.trim().lines().count(), 1, "{want}: {err}");
-        assert!(err.to_lowercase().contains(want), "{want}: {err}");
-    }
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// The `chairlift-grasping` binary next to this test's executable (cargo builds
-/// the workspace's binaries for integration tests of the workspace).
-fn grasping_bin() -> std::path::PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap();
-    let bin = dir.join("chairlift-grasping");
-    assert!(bin.exists(), "{} not built: run cargo build -p grasping first", bin.display());
-    bin
 }
