@@ -1,7 +1,60 @@
 #!/usr/bin/env bash
-# The README's first command: sets up what is missing, builds, and runs the demo.
+# The README's first command: sets up what is missing, builds, and runs the
+# largest part of the pipeline that exists today, stage by stage, leaving its
+# results and pictures in out/demo/ (override with CHAIRLIFT_DEMO_OUT).
+#
+# Not yet: the LCM process set and its episode state machine (scripts/launch.sh,
+# issue 9). The stages below call the same library code through the command-line
+# tools, one after the other, instead of over the bus.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$CHAIRLIFT_ROOT"
+
 cargo build --release --workspace
-echo "demo: the end-to-end episode does not exist yet; nothing more to run." >&2
+BIN="${CARGO_TARGET_DIR:-$CHAIRLIFT_ROOT/target}/release"
+OUT="${CHAIRLIFT_DEMO_OUT:-$CHAIRLIFT_ROOT/out/demo}"
+CHAIR="${CHAIRLIFT_DEMO_CHAIR:-dining:3}"   # the observed chair
+TEMPLATE="dining:0"                          # the database's template
+mkdir -p "$OUT"
+
+stage() { printf '\n== %s\n' "$*" >&2; }
+
+stage "1. the observed chair $CHAIR"
+"$BIN/chairlift-sim" chair --chair "$CHAIR" --out "$OUT/chair.obj" --png "$OUT/chair.png" --json > "$OUT/chair.json"
+
+stage "2. both depth cameras render it"
+"$BIN/chairlift-sim" render --chair "$CHAIR" --out-dir "$OUT/scene" --preview "$OUT/scene.png" --seed 1 --json > "$OUT/render.json"
+
+stage "3. perception segments the chair out of the two clouds"
+"$BIN/chairlift-perception" segment "$OUT/scene/cam0.ply" "$OUT/scene/cam1.ply" \
+  --out "$OUT/object.ply" --png "$OUT/segmentation.png" --json | tee "$OUT/segment.json"
+
+DB="$OUT/db.clgrasp"
+if [ ! -f "$DB" ]; then
+  stage "4. grasp database of template $TEMPLATE (built once, cached in $DB)"
+  "$BIN/chairlift-grasping" build-db --chair "$TEMPLATE" --samples 2000 --seed 1 \
+    --max-evaluations 2000 --out "$DB" --png "$OUT/db.png" --json | tee "$OUT/build-db.json"
+else
+  stage "4. grasp database: cached $DB"
+fi
+"$BIN/chairlift-grasping" show-db "$DB" --json > "$OUT/show-db.json"
+
+if "$BIN/chairlift-grasping" detect --help > /dev/null 2>&1; then
+  stage "5. detection: register the template onto the chair, transfer and rank its grasps"
+  "$BIN/chairlift-grasping" detect --db "$DB" --cloud "$OUT/object.ply" --json > "$OUT/detect.json"
+  head -c 600 "$OUT/detect.json" >&2; echo >&2
+  GRASPS="$OUT/detect.json"
+else
+  stage "5. detection: not built yet; reachability is checked on the template's own grasps"
+  GRASPS="$OUT/show-db.json"
+fi
+
+stage "6. reachability of the grasps by the two UR10 arms (IK, whole-arm collision, lift)"
+"$BIN/chairlift-control" reach --grasp "$GRASPS" --json > "$OUT/reach.json" || true
+head -c 400 "$OUT/reach.json" >&2; echo >&2
+
+stage "7. Bullet: two UR10 arms lift $CHAIR by hand-placed grasps (back post and front leg)"
+"$BIN/chairlift-sim" physics-bench --chair "$CHAIR" --arms --json | tee "$OUT/lift.json"
+
+stage "done: results and pictures in $OUT"
+ls "$OUT" >&2
