@@ -93,7 +93,7 @@ fn unseen_dining_chair_gets_the_dining_template_and_closed_reachable_grasps() {
         }
         if k > 0 {
             let prev = &r.grasps[k - 1];
-            assert!(prev.reachable() > g.reachable() || (prev.reachable() == g.reachable() && prev.score >= g.score), "grasp {k} out of order");
+            assert!((prev.reachable() && !g.reachable()) || (prev.reachable() == g.reachable() && prev.score >= g.score), "grasp {k} out of order");
             let reach = g.reach.as_ref().unwrap();
             assert!((g.score - (g.grasp.q + reach.q_reach)).abs() < 1e-12);
         }
