@@ -1,4 +1,4 @@
-//! `detect --db DB --cloud O.ply [--json] [--seed S]`: ranked dual grasps on an
+//! `detect --db DB --cloud O.ply [--json] [--seed S] [--png P]`: ranked dual grasps on an
 //! observed object cloud (DESIGN.md §6). JSON keys: `template`, `registration`
 //! (iterations, sigma2, seconds, residual, fit, coverage, confidence, accepted),
 //! `grasps` (ranked; the show-db shape plus `reach`, `score`, `template_rank`),
@@ -33,6 +33,12 @@ pub struct DetectArgs {
     /// Skip the reachability check (no `reach` per grasp).
     #[arg(long)]
     pub no_reach: bool,
+    /// Draw the reconstruction (warped template mesh) with the best ranked grasps.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Grasps drawn in the PNG.
+    #[arg(long, default_value_t = 5)]
+    pub png_grasps: usize,
 }
 
 pub fn result_json(r: &DetectResult) -> Value {
@@ -61,6 +67,16 @@ pub fn result_json(r: &DetectResult) -> Value {
     })
 }
 
+/// The reconstruction and the ranked grasps, drawn as a template is by show-db.
+fn draw(t: &crate::database::Template, r: &DetectResult, n: usize, png: &std::path::Path) -> anyhow::Result<()> {
+    let mut shown = t.clone();
+    shown.name = format!("{} warped onto the observed cloud", t.name);
+    shown.mesh = crate::database::StoredMesh { vertices: r.reconstruction.vertices.clone(), triangles: r.reconstruction.triangles.clone() };
+    shown.cloud.points = r.warped_cloud.clone();
+    shown.grasps = r.grasps.iter().map(|g| g.grasp.clone()).collect();
+    crate::picture::render_template_png(&shown, n, png).map_err(anyhow::Error::msg)
+}
+
 pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
     let templates = crate::database::load(&a.db).context("--db")?;
     let cloud = geometry::cloud_io::read_ply(&a.cloud).with_context(|| format!("--cloud {}", a.cloud.display()))?;
@@ -70,6 +86,9 @@ pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
         p.reach = None;
     }
     let r = detect(&templates, &cloud.points, &p).with_context(|| format!("detect on {}", a.cloud.display()))?;
+    if let Some(png) = &a.png {
+        draw(&templates[r.template_index], &r, a.png_grasps, png)?;
+    }
     let mut out = std::io::stdout().lock();
     let written = (|| -> std::io::Result<()> {
         if a.json {
