@@ -3,7 +3,8 @@
 //! the ranked transferred dual grasps with their reachability.
 //!
 //! Steps, each a helper below:
-//! 1. [`match_template`]: every template's camera-facing points
+//! 1. [`match_template`]: every template is first moved horizontally onto the
+//!    observed footprint ([`footprint_shift`]), then its camera-facing points
 //!    ([`perception::registration::visibility`]) are registered onto the cloud
 //!    by non-rigid CPD ([`register_visible`]; the hidden points follow the
 //!    fitted field, so a seat seen from above is not pulled down by its
@@ -33,7 +34,7 @@
 
 use std::time::Instant;
 
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -63,6 +64,10 @@ pub struct DetectParams {
     pub cameras: Vec<Point3<f64>>,
     /// A template point is visible when its normal faces a camera by more than this cosine.
     pub visible_min_cos: f64,
+    /// Largest mean warped-template -> observed distance (m) of an accepted fit.
+    pub max_fit: f64,
+    /// Move each template horizontally onto the observed footprint before CPD ([`footprint_shift`]).
+    pub center_footprint: bool,
     /// Neighbours of the warp F.
     pub warp_k: usize,
     pub warp_order: WarpOrder,
@@ -83,6 +88,8 @@ impl Default for DetectParams {
             matching: MatchParams::default(),
             cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
             visible_min_cos: 0.05,
+            center_footprint: true,
+            max_fit: 0.03,
             warp_k: 10,
             warp_order: WarpOrder::Linear,
             alpha: 0.02,
@@ -128,9 +135,9 @@ pub struct RegistrationReport {
     pub fit: f64,
     /// Share of observed points explained by the warped template.
     pub coverage: f64,
-    /// Confidence in [0, 1]: coverage scaled down as the residual exceeds its limit.
+    /// Confidence in [0, 1]: coverage, scaled down by how far residual and fit exceed their limits.
     pub confidence: f64,
-    /// False: the fit is too poor to execute (coverage or residual out of bounds).
+    /// False: the fit is too poor to execute (coverage, residual or fit out of bounds).
     pub accepted: bool,
 }
 
@@ -241,12 +248,32 @@ fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) 
     Ok(())
 }
 
+/// Horizontal offset of the observed cloud's footprint (xy bounding-box centre)
+/// from the template's. A chair is expected at the origin (DESIGN.md §1), but a
+/// real scene or mesh may stand off it; CPD starts from a small sigma², so a
+/// 0.2 m offset would be out of its reach. Only xy: both stand on z = 0.
+pub fn footprint_shift(template: &[Point3<f64>], observed: &[Point3<f64>]) -> Vector3<f64> {
+    let centre = |c: &[Point3<f64>]| {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in c {
+            for i in 0..2 {
+                lo[i] = lo[i].min(q[i]);
+                hi[i] = hi[i].max(q[i]);
+            }
+        }
+        Vector3::new((lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, 0.0)
+    };
+    centre(observed) - centre(template)
+}
+
 /// Step 1: register every template's visible part, keep the best explanation.
 fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
     let mut best: Option<Matched> = None;
     let mut scores = Vec::with_capacity(templates.len());
     for (i, t) in templates.iter().enumerate() {
-        let pts = &t.cloud.points;
+        let shift = if p.center_footprint { footprint_shift(&t.cloud.points, observed) } else { Vector3::zeros() };
+        let moved: Vec<Point3<f64>> = t.cloud.points.iter().map(|q| q + shift).collect();
+        let pts = &moved;
         let mut visible = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, &t.cloud.normals, &p.cameras, p.visible_min_cos) };
         // a template seen from nowhere (odd normals) is registered whole rather than not at all
         if visible.iter().filter(|v| **v).count() < 10.min(pts.len()) {
@@ -255,8 +282,11 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
         let r = register_visible(pts, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
         let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
         let max_residual = p.matching.max_residual.max(perception::registration::matching::mean_spacing(&r.warped));
-        let accepted = coverage >= p.matching.min_coverage && residual <= max_residual;
-        let confidence = (coverage * (max_residual / residual.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
+        // both directions must fit: the observation explained (coverage, residual)
+        // and the template not sticking out of it (fit; hidden faces lie within a
+        // plate thickness of the observed ones, so this bound is looser)
+        let accepted = coverage >= p.matching.min_coverage && residual <= max_residual && fit <= p.max_fit;
+        let confidence = (coverage * (max_residual / residual.max(1e-12)).min(1.0) * (p.max_fit / fit.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
         scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, accepted });
         if best.as_ref().is_none_or(|b| residual < b.registration.residual) {
             best = Some(Matched {
