@@ -1,4 +1,5 @@
 //! Depth-camera point-cloud segmentation and non-rigid registration (CPD).
 pub mod depth;
+pub mod node;
 pub mod registration;
 pub mod segmentation;

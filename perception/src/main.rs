@@ -18,6 +18,8 @@ enum Command {
     Bench(perception::segmentation::command::BenchArgs),
     /// Non-rigid CPD of a template cloud onto a target cloud (plain x y z files)
     Register(perception::registration::command::RegisterArgs),
+    /// Serve on LCM: depth frame pairs in, segmented chair cloud and status out
+    Run(perception::node::RunArgs),
 }
 
 fn main() {
@@ -26,6 +28,7 @@ fn main() {
         Command::Segment(args) => perception::segmentation::command::run(&args),
         Command::Bench(args) => perception::segmentation::command::run_bench(&args),
         Command::Register(args) => perception::registration::command::run(&args),
+        Command::Run(args) => perception::node::run(&args),
     };
     if let Err(e) = result {
         eprintln!("chairlift-perception: error: {e:#}");

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 mod cmd_chair;
 mod cmd_physics_bench;
 mod cmd_render;
+mod cmd_run;
 
 #[derive(Parser)]
 #[command(name = "chairlift-sim", version, about = "chairlift simulator: procedural chairs, depth cameras, physics episodes")]
@@ -24,6 +25,8 @@ enum Command {
     Render(cmd_render::Args),
     /// Real-time factor of the physics lift scene (scripted lift, hand-placed grasps) and its verdict.
     PhysicsBench(cmd_physics_bench::Args),
+    /// Publish both depth cameras' frames on LCM at a steady rate (stops on SIGINT/SIGTERM or after --frames).
+    Run(cmd_run::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +35,7 @@ fn main() -> ExitCode {
         Command::Chair(args) => cmd_chair::run(args),
         Command::Render(args) => cmd_render::run(args),
         Command::PhysicsBench(args) => cmd_physics_bench::run(args),
+        Command::Run(args) => cmd_run::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
