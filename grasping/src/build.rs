@@ -26,6 +26,13 @@ pub struct BuildOptions {
     pub gripper: GripperParams,
     pub sampler: AntipodalParams,
     pub synthesis: SynthesisParams,
+    /// Reachability in the UR10 cell of DESIGN.md §1 with the template standing at
+    /// the origin: when set, hypotheses that neither arm can execute alone
+    /// ([`control::reach::assess_single`]: IK within limits, arm free of chair and
+    /// floor at the grasp, along the approach and, if `lift` is set, the lift) are
+    /// dropped before pairing, so the M kept dual grasps are ones the cell can use.
+    /// `None` (default): the paper's cell-independent database.
+    pub cell_reach: Option<control::reach::ReachConfig>,
 }
 
 impl Default for BuildOptions {
@@ -38,6 +45,7 @@ impl Default for BuildOptions {
             gripper: GripperParams::robotiq_2f140(),
             sampler: AntipodalParams::default(),
             synthesis: SynthesisParams::default(),
+            cell_reach: None,
         }
     }
 }
@@ -66,6 +74,8 @@ pub struct StageSeconds {
 pub struct BuildReport {
     pub counts: SampleCounts,
     pub synthesis: SynthesisStats,
+    /// Hypotheses dropped before pairing because no arm reaches them (`cell_reach`).
+    pub unreachable_hypotheses: usize,
     pub seconds: StageSeconds,
 }
 
@@ -113,6 +123,25 @@ pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
     best
 }
 
+/// Drop the hypotheses (above `min_z` or not: the synthesis filters height itself)
+/// that neither UR10 of the cell can execute alone; returns how many were dropped.
+/// Whether a pair's two arms are also free of each other is left to the dual check.
+pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypothesis>, mesh: &geometry::TriMesh, cfg: &control::reach::ReachConfig) -> Result<usize, String> {
+    use control::cell::ArmId;
+    use control::reach::{assess_single, GraspStatus};
+    use rayon::prelude::*;
+    let obstacle = control::collision::ChairObstacle::from_mesh(mesh).map_err(|e| format!("chair obstacle for the reachability filter: {e}"))?;
+    let scene = control::collision::Scene::ur10_cell(Some(obstacle));
+    let keep: Vec<bool> = hyps
+        .par_iter()
+        .map(|h| [ArmId::A, ArmId::B].iter().any(|&arm| assess_single(&scene, arm, &h.X_WG, cfg) == GraspStatus::Reachable))
+        .collect();
+    let before = hyps.len();
+    let mut k = keep.into_iter();
+    hyps.retain(|_| k.next().unwrap_or(false));
+    Ok(before - hyps.len())
+}
+
 /// Build one template from a mesh (`name` names it in errors and in the database).
 pub fn build_template(
     name: &str,
@@ -154,7 +183,11 @@ pub fn build_template(
     let t1 = Instant::now();
 
     // 2-4. hypotheses
-    let (hyps, counts) = sample_hypotheses(&oriented, opts.samples, &opts.sampler, &opts.gripper, &collider, progress.samples_done);
+    let (mut hyps, counts) = sample_hypotheses(&oriented, opts.samples, &opts.sampler, &opts.gripper, &collider, progress.samples_done);
+    let unreachable_hypotheses = match &opts.cell_reach {
+        Some(cfg) => drop_unreachable_hypotheses(&mut hyps, mesh, cfg).map_err(mesh_err)?,
+        None => 0,
+    };
     let t2 = Instant::now();
 
     // 5-6. analysis and synthesis
@@ -181,5 +214,5 @@ pub fn build_template(
     };
     let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
     let seconds = StageSeconds { surface_sampling: s(t0, t1), hypotheses: s(t1, t2), synthesis: s(t2, t3), template_cloud: s(t3, t4), total: s(t0, t4) };
-    Ok((template, BuildReport { counts, synthesis: syn, seconds }))
+    Ok((template, BuildReport { counts, synthesis: syn, unreachable_hypotheses, seconds }))
 }

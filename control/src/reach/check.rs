@@ -203,6 +203,26 @@ fn candidate_path(scene: &Scene, arm: ArmId, X_WT: &Isometry3<f64>, q: &Joints, 
     Ok(path)
 }
 
+/// One grasp by one given arm alone (steps 2-5, no other arm): `Reachable` when
+/// some IK candidate has a collision-free approach (and lift, when configured);
+/// else the status of the best candidate. A necessary condition for any dual grasp
+/// that gives this grasp to `arm` — the grasp database uses it to drop, before
+/// pairing, hypotheses that no arm of the cell can execute.
+pub fn assess_single(scene: &Scene, arm: ArmId, X_WT: &Isometry3<f64>, cfg: &ReachConfig) -> GraspStatus {
+    let reference = cfg.reference.map(|r| r[arm_index(arm)]).unwrap_or_else(|| home(arm));
+    let (ik_status, cands) = candidate_solutions(arm, X_WT, &reference);
+    let mut first = None;
+    for q in &cands {
+        match candidate_path(scene, arm, X_WT, q, cfg) {
+            Ok(_) => return GraspStatus::Reachable,
+            Err(s) => {
+                first.get_or_insert(s);
+            }
+        }
+    }
+    first.unwrap_or(GraspStatus::NoIk { ik_status })
+}
+
 /// Reachability of a dual grasp: a status per grasp, Q_reach, and the approach
 /// paths when both are reachable together.
 pub fn assess_dual(scene: &Scene, X_WT: &[Isometry3<f64>; 2], named: [Option<ArmId>; 2], cfg: &ReachConfig) -> DualReach {

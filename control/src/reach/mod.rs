@@ -12,6 +12,6 @@ pub mod grasp_json;
 pub mod q_reach;
 
 pub use assignment::assign_arms;
-pub use check::{assess_dual, ApproachPath, DualReach, GraspReport, GraspStatus, Phase, ReachConfig};
+pub use check::{assess_dual, assess_single, ApproachPath, DualReach, GraspReport, GraspStatus, Phase, ReachConfig};
 pub use grasp_json::{DualGrasp, GraspError};
 pub use q_reach::q_reach;

@@ -50,6 +50,14 @@ pub struct BuildDbArgs {
     /// Cap on exact pair evaluations (6-D hulls); without it the result is exactly the exhaustive one.
     #[arg(long)]
     pub max_evaluations: Option<usize>,
+    /// Keep only hypotheses an arm of the UR10 cell (DESIGN.md §1, template at the
+    /// origin) can execute — IK, arm free of chair and floor, approach and 0.3 m lift —
+    /// before pairing, so the kept dual grasps are usable there (not the paper's default).
+    #[arg(long)]
+    pub cell_reach: bool,
+    /// With --cell-reach: check grasp and approach only, not the lift.
+    #[arg(long, requires = "cell_reach")]
+    pub cell_reach_no_lift: bool,
     /// Picture of the template with its best grasps and the sampling chart.
     #[arg(long)]
     pub png: Option<PathBuf>,
@@ -85,6 +93,10 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
         mu: a.mu,
         sampler: AntipodalParams { phi_deg: a.phi, psi_deg: a.psi, gamma_deg: a.gamma },
         synthesis: SynthesisParams { max_grasps: a.max_grasps, max_evaluations: a.max_evaluations, ..Default::default() },
+        cell_reach: a.cell_reach.then(|| control::reach::ReachConfig {
+            lift: if a.cell_reach_no_lift { None } else { control::reach::ReachConfig::default().lift },
+            ..Default::default()
+        }),
         ..Default::default()
     };
     let bar = super::progress_bar(a.samples as u64, "sampling");
@@ -124,6 +136,7 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
             "pairs_colliding": s.pairs_colliding,
             "force_closure_pairs": s.force_closure_pairs,
             "suppressed": s.suppressed,
+            "unreachable_hypotheses": report.unreachable_hypotheses,
             "kept": s.kept,
             "exact": s.exact,
             "seconds": report.seconds,
