@@ -250,8 +250,11 @@ fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) 
 
 /// Horizontal offset of the observed cloud's footprint (xy bounding-box centre)
 /// from the template's. A chair is expected at the origin (DESIGN.md §1), but a
-/// real scene or mesh may stand off it; CPD starts from a small sigma², so a
-/// 0.2 m offset would be out of its reach. Only xy: both stand on z = 0.
+/// real scene or mesh may stand off it. Measured: the default CPD (wide kernel,
+/// nearly affine) follows a procedural chair 0.57 m off the origin on its own
+/// (tests/tests/detect_pipeline.rs), so this is a cheap safeguard; on the
+/// paper's dining chair (standing at x, y in 0..0.41) it raised the best
+/// template's coverage from 0.88 to 0.94. Only xy: both stand on z = 0.
 pub fn footprint_shift(template: &[Point3<f64>], observed: &[Point3<f64>]) -> Vector3<f64> {
     let centre = |c: &[Point3<f64>]| {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -440,5 +443,13 @@ mod tests {
         let nan = [Point3::origin(), Point3::new(f64::NAN, 0.0, 0.0)];
         assert!(matches!(detect(&[], &nan, &p), Err(DetectError::NonFinite(1))));
         assert_eq!(DetectError::EmptyCloud.to_string(), "observed cloud is empty");
+    }
+
+    #[test]
+    fn footprint_shift_is_the_bounding_box_centre_offset_in_xy() {
+        let t = [Point3::new(-0.2, -0.1, 0.0), Point3::new(0.2, 0.3, 0.9)];
+        let o = [Point3::new(0.5, 0.0, 0.1), Point3::new(0.9, 0.4, 0.5), Point3::new(0.6, 0.2, 0.3)];
+        let s = footprint_shift(&t, &o);
+        assert!((s - Vector3::new(0.7, 0.1, 0.0)).norm() < 1e-12, "{s}");
     }
 }

@@ -99,4 +99,15 @@ fn unseen_dining_chair_gets_the_dining_template_and_closed_reachable_grasps() {
         }
     }
     eprintln!("{} grasps, {} reachable; detect {:.3} s", r.grasps.len(), r.grasps.iter().filter(|g| g.reachable()).count(), r.seconds.total);
+
+    // 4. the same chair standing 0.57 m off the origin: still found and fitted
+    let off = nalgebra::Vector3::new(0.45, -0.35, 0.0);
+    let shifted: Vec<Point3<f64>> = cloud.iter().map(|p| p + off).collect();
+    let moved_truth: Vec<Point3<f64>> = truth.vertices.iter().map(|p| p + off).collect();
+    let r2 = detect(&templates, &shifted, &DetectParams::default()).unwrap();
+    let surf2 = mean_distance_to_mesh(&r2.warped_cloud, &moved_truth, &truth.triangles);
+    eprintln!("shifted chair: {} residual {:.4}, warped -> true surface {surf2:.4} m", r2.template, r2.registration.residual);
+    assert_eq!(r2.template, "dining:0", "{:?}", r2.scores);
+    assert!(surf2 < 0.015, "shifted chair: warped template {surf2} m from the true surface");
+    assert!(!r2.grasps.is_empty());
 }
