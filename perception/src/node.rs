@@ -408,3 +408,67 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     eprintln!("{PROCESS_NAME}: stopped after {} pairs ({} failed, {} bad messages)", s.pairs, s.failures, s.bad_messages);
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::depth::design_cameras;
+
+    fn blank(camera: usize, utime: i64) -> lcmtypes::DepthFrame {
+        let info = &design_cameras()[camera];
+        let frame = DepthFrame { width: 640, height: 480, depth_mm: vec![0; 640 * 480] };
+        crate::depth::frame_to_msg(&frame, info, camera as i32, utime).unwrap()
+    }
+
+    fn node() -> (Lcm, PerceptionNode) {
+        let mut lcm = Lcm::new("memq://").unwrap();
+        let config = NodeConfig { prefix: "UNIT_".into(), params: SegmentParams::default(), pair_tolerance_us: 10_000 };
+        let node = PerceptionNode::new(&mut lcm, config).unwrap();
+        (lcm, node)
+    }
+
+    /// Frames pair only within the tolerance; a newer frame replaces an older one
+    /// of the same camera; a pair is used once. (Blank frames: each pair is a
+    /// segmentation failure, reported as data.)
+    #[test]
+    fn frames_pair_by_utime_within_the_tolerance() {
+        let (_lcm, mut node) = node();
+        node.on_depth(0, &blank(0, 1_000_000)).unwrap();
+        node.on_depth(1, &blank(1, 1_020_000)).unwrap(); // 20 ms apart: no pair
+        assert_eq!(node.stats().pairs, 0);
+        node.on_depth(0, &blank(0, 1_025_000)).unwrap(); // replaces cam0, 5 ms from cam1
+        assert_eq!(node.stats().pairs, 1);
+        let out = node.take_outcomes();
+        let [PairOutcome::Failed { utime, status }] = &out[..] else { panic!("{out:?}") };
+        assert_eq!(*utime, 1_025_000);
+        assert_eq!(status.outcome, lcmtypes::EpisodeStatus::OUTCOME_FAILURE);
+        assert!(status.reason.contains("empty"), "{}", status.reason);
+        // used once: the next cam1 frame alone does not pair again
+        node.on_depth(1, &blank(1, 1_025_000)).unwrap();
+        assert_eq!(node.stats().pairs, 1);
+        assert_eq!(node.stats().frames, 4);
+        assert_eq!(node.stats().failures, 1);
+    }
+
+    #[test]
+    fn a_frame_that_is_not_a_frame_is_counted_and_logged() {
+        let (_lcm, mut node) = node();
+        let mut m = blank(0, 1);
+        m.depth_mm.pop(); // height rows promised, one missing
+        node.on_depth(0, &m).unwrap();
+        assert_eq!(node.stats().bad_messages, 1);
+        assert!(node.last_error().unwrap().contains("UNIT_CHAIRLIFT_DEPTH_CAM0"), "{:?}", node.last_error());
+        assert_eq!(node.stats().frames, 0);
+    }
+
+    #[test]
+    fn heartbeats_are_spaced_by_the_period() {
+        let lcm = Lcm::new("memq://").unwrap();
+        let mut hb = Heartbeat::new("x", "");
+        let p = lcm.publisher();
+        assert!(hb.tick(&p, 10, "s").unwrap());
+        assert!(!hb.tick(&p, 10 + HEARTBEAT_PERIOD_US - 1, "s").unwrap());
+        assert!(hb.tick(&p, 10 + HEARTBEAT_PERIOD_US, "s").unwrap());
+        assert_eq!(hb.sent(), 2);
+    }
+}

@@ -150,3 +150,40 @@ impl DepthPublisher {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::TriMesh;
+    use nalgebra::Point3;
+
+    fn tetra() -> Scene {
+        let v = vec![Point3::new(0.0, 0.0, 0.0), Point3::new(0.1, 0.0, 0.0), Point3::new(0.0, 0.1, 0.0), Point3::new(0.0, 0.0, 0.1)];
+        Scene::new(&TriMesh { vertices: v, triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] }).unwrap()
+    }
+
+    fn config(rate_hz: f64) -> DepthPublisherConfig {
+        DepthPublisherConfig { prefix: String::new(), rate_hz, frames: 1, seed: 0, model: KinectModel::default() }
+    }
+
+    #[test]
+    fn frame_seeds_are_reproducible_and_differ_per_frame_and_run() {
+        assert_eq!(frame_seed(4, 9), frame_seed(4, 9));
+        let seeds: std::collections::BTreeSet<u64> = (0..100).map(|k| frame_seed(4, k)).collect();
+        assert_eq!(seeds.len(), 100);
+        assert_ne!(frame_seed(4, 0), frame_seed(5, 0));
+    }
+
+    #[test]
+    fn a_rate_that_is_not_positive_is_refused() {
+        let lcm = lcmtypes::transport::Lcm::new("memq://").unwrap();
+        for bad in [0.0, -2.0, f64::NAN, f64::INFINITY] {
+            let e = DepthPublisher::new(tetra(), config(bad), lcm.publisher()).err().expect("refused");
+            assert!(matches!(e, DepthPublisherError::BadRate(_)), "{e}");
+        }
+        let p = DepthPublisher::new(tetra(), config(30.0), lcm.publisher()).unwrap();
+        assert_eq!(p.period_us, 33_333);
+        assert_eq!(p.cameras().len(), 2);
+        assert!(!p.done());
+    }
+}
