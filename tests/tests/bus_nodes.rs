@@ -135,6 +135,14 @@ fn sim_and_perception_over_memq_publish_the_offline_segmentation() {
     assert_ne!(seen.clouds[1].points, seen.clouds[0].points, "fresh noise per frame");
     assert_eq!(node.stats().pairs, 2);
     assert_eq!(node.stats().bad_messages, 0);
+    drop(seen);
+
+    // Far behind (10 s late): one frame now, then the schedule restarts from now
+    // instead of bursting the missed frames; a heartbeat is due again.
+    let late = T0 + 10_000_000;
+    let r = sim.step(late).unwrap();
+    assert_eq!((r.frame, r.heartbeat, r.next_due), (Some(2), true, Some(late + 500_000)));
+    assert_eq!(sim.step(late + 1).unwrap().frame, None);
 }
 
 #[test]
