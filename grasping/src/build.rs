@@ -125,20 +125,24 @@ pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
 
 /// Drop the hypotheses (above `min_z` or not: the synthesis filters height itself)
 /// that neither UR10 of the cell can execute alone; returns how many were dropped.
-/// Whether a pair's two arms are also free of each other is left to the dual check.
+/// Each kept hypothesis records which arms reach it (`reach_arms`), so the synthesis
+/// pairs only hypotheses the dual check's arm assignment can give to arms that reach
+/// them; whether the two arms are also free of each other is left to the dual check.
 pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypothesis>, mesh: &geometry::TriMesh, cfg: &control::reach::ReachConfig) -> Result<usize, String> {
     use control::cell::ArmId;
     use control::reach::{assess_single, GraspStatus};
     use rayon::prelude::*;
     let obstacle = control::collision::ChairObstacle::from_mesh(mesh).map_err(|e| format!("chair obstacle for the reachability filter: {e}"))?;
     let scene = control::collision::Scene::ur10_cell(Some(obstacle));
-    let keep: Vec<bool> = hyps
+    let arms: Vec<[bool; 2]> = hyps
         .par_iter()
-        .map(|h| [ArmId::A, ArmId::B].iter().any(|&arm| assess_single(&scene, arm, &h.X_WG, cfg) == GraspStatus::Reachable))
+        .map(|h| [ArmId::A, ArmId::B].map(|arm| assess_single(&scene, arm, &h.X_WG, cfg) == GraspStatus::Reachable))
         .collect();
+    for (h, r) in hyps.iter_mut().zip(&arms) {
+        h.reach_arms = Some(*r);
+    }
     let before = hyps.len();
-    let mut k = keep.into_iter();
-    hyps.retain(|_| k.next().unwrap_or(false));
+    hyps.retain(|h| h.reach_arms.is_some_and(|r| r[0] || r[1]));
     Ok(before - hyps.len())
 }
 

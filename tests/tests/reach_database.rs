@@ -9,9 +9,12 @@
 //!   floor and other arm at the grasp and along the approach;
 //! * ours (default `ReachConfig`): the same plus the 0.3 m lift.
 //!
-//! Asserted: the paper definition finds a reachable dual grasp on every kind, and
-//! every grasp reachable with the lift is reachable without it (the lift only adds
-//! checks). Both counts are printed (`cargo test --release -p tests --test
+//! Two databases per kind: the paper's, and the cell-aware one
+//! (`BuildOptions::cell_reach`, `build-db --cell-reach`). Asserted: the paper's
+//! database has a dual grasp reachable under the paper's definition on every kind;
+//! the cell-aware one has one reachable with the lift on every kind, and at least as
+//! many as the paper's database; every grasp reachable with the lift is reachable
+//! without it (the lift only adds checks). Both counts are printed (`cargo test --release -p tests --test
 //! reach_database -- --nocapture`); control/README.md holds the table.
 
 use control::collision::{ChairObstacle, Scene};
@@ -93,8 +96,16 @@ fn database_grasps_of_every_procedural_kind_include_a_reachable_dual_grasp() {
     let mut failures = Vec::new();
     eprintln!("database      kind      hyps  dropped  kept  reachable(no lift)  reachable(lift)   why not (lift definition)");
     for kind in ChairKind::ALL {
+        let mut paper_lift = 0;
         for (label, cell) in [("paper", None), ("cell-reach", Some(ReachConfig::default()))] {
             let r = measure(kind, cell);
+            if cell.is_none() {
+                paper_lift = r.lift;
+            } else {
+                // The filter only removes what no arm can execute and pairs by the
+                // dual check's assignment: it must not lose liftable grasps.
+                assert!(r.lift >= paper_lift, "{}: cell-aware database has {} liftable dual grasps, the paper's {paper_lift}", kind.name(), r.lift);
+            }
             eprintln!("{label:<13} {:<9} {:>4}  {:>7}  {:>4}  {:>18}  {:>15}   {:?}", kind.name(), r.hypotheses, r.dropped, r.kept, r.paper, r.lift, r.why);
             // The paper's database under the paper's definition; the cell-aware
             // database under ours (with the lift).

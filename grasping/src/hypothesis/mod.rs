@@ -34,6 +34,10 @@ pub struct GraspHypothesis {
     pub closed_y: [f64; 2],
     /// Index of the sample point that generated it.
     pub sample: usize,
+    /// Which arms of the UR10 cell ([a, b]) can execute it alone, when checked
+    /// (`BuildOptions::cell_reach`); `None`: not checked, any pairing allowed.
+    #[serde(default)]
+    pub reach_arms: Option<[bool; 2]>,
 }
 
 /// What happened to one sample.
@@ -71,7 +75,7 @@ pub fn evaluate_sample(
         return SampleOutcome::RejectedCollision;
     }
     match close_fingers(collider, gripper, &X_WG) {
-        Ok((contacts, closed_y)) => SampleOutcome::Accepted(GraspHypothesis { X_WG, contacts, closed_y, sample: index }),
+        Ok((contacts, closed_y)) => SampleOutcome::Accepted(GraspHypothesis { X_WG, contacts, closed_y, sample: index, reach_arms: None }),
         Err(f) => SampleOutcome::RejectedSimulation(f),
     }
 }

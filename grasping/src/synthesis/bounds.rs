@@ -144,6 +144,7 @@ mod tests {
             contacts: [Contact { p: c + n * w, n: (n + tilt).normalize() }, Contact { p: c - n * w, n: (-n + tilt).normalize() }],
             closed_y: [w, w],
             sample: 0,
+            reach_arms: None,
         }
     }
 

@@ -34,7 +34,8 @@ pub struct SynthesisStats {
     /// Hypotheses given / with TCP z >= min_z.
     pub hypotheses: usize,
     pub hypotheses_above_min_z: usize,
-    /// Candidate pairs among the hypotheses above min_z.
+    /// Candidate pairs among the hypotheses above min_z (with `reach_arms` set: only
+    /// pairs whose nearest-arm assignment gives each grasp an arm that reaches it).
     pub pairs_total: usize,
     /// Pairs whose level-1 (two 3-D hulls) bound was computed.
     pub pairs_bounded: usize,
@@ -60,6 +61,21 @@ fn prepare<'a>(hyps: &'a [GraspHypothesis], model: &ContactModel, params: &Synth
     let hyps: Vec<&GraspHypothesis> = hyps.iter().filter(|h| h.X_WG.translation.z >= params.min_z).collect();
     let wrenches = hyps.par_iter().map(|h| HypothesisWrenches::new(h, model)).collect();
     Prepared { hyps, wrenches }
+}
+
+/// A pair is a candidate unless both hypotheses were checked for the cell's arms
+/// and the arm assignment of the dual check (`control::reach::assign_arms`: nearest
+/// arm, one per grasp) gives one of them an arm that cannot execute it.
+fn pair_allowed(p: &Prepared, i: usize, j: usize) -> bool {
+    let (a, b) = (p.hyps[i], p.hyps[j]);
+    match (a.reach_arms, b.reach_arms) {
+        (Some(ra), Some(rb)) => {
+            let arms = control::reach::assign_arms([a.X_WG.translation.vector.into(), b.X_WG.translation.vector.into()], [None, None]);
+            let idx = |arm: control::cell::ArmId| if arm == control::cell::ArmId::A { 0 } else { 1 };
+            ra[idx(arms[0])] && rb[idx(arms[1])]
+        }
+        _ => true,
+    }
 }
 
 fn dist_term(p: &Prepared, i: usize, j: usize, params: &SynthesisParams, d_bbox: f64) -> f64 {
@@ -123,7 +139,7 @@ pub fn synthesize_exhaustive(
 ) -> (Vec<DualGrasp>, SynthesisStats) {
     let p = prepare(hyps, model, params);
     let n = p.hyps.len();
-    let pairs: Vec<(u32, u32)> = (0..n as u32).flat_map(|i| (i + 1..n as u32).map(move |j| (i, j))).collect();
+    let pairs: Vec<(u32, u32)> = (0..n as u32).flat_map(|i| (i + 1..n as u32).map(move |j| (i, j))).filter(|&(i, j)| pair_allowed(&p, i as usize, j as usize)).collect();
     let results: Vec<(u32, u32, Exact)> =
         pairs.par_iter().map(|&(i, j)| (i, j, evaluate_exact(&p, i as usize, j as usize, gripper, params, d_bbox))).collect();
     let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: pairs.len(), pairs_evaluated: pairs.len(), exact: true, ..Default::default() };
@@ -209,7 +225,7 @@ fn synthesize_budgeted(
     let n = p.hyps.len();
     let mut pairs: Vec<(f64, u32, u32)> = (0..n as u32)
         .into_par_iter()
-        .flat_map_iter(|i| (i + 1..n as u32).map(move |j| (dist_term(p, i as usize, j as usize, params, d_bbox), i, j)))
+        .flat_map_iter(|i| (i + 1..n as u32).filter(move |&j| pair_allowed(p, i as usize, j as usize)).map(move |j| (dist_term(p, i as usize, j as usize, params, d_bbox), i, j)))
         .collect();
     let mut stats = SynthesisStats { hypotheses: given, hypotheses_above_min_z: n, pairs_total: pairs.len(), exact: false, ..Default::default() };
     pairs.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
@@ -283,7 +299,7 @@ pub fn synthesize(
         .into_par_iter()
         .flat_map_iter(|i| {
             let p = &p;
-            (i + 1..n as u32).map(move |j| {
+            (i + 1..n as u32).filter(move |&j| pair_allowed(p, i as usize, j as usize)).map(move |j| {
                 let (iu, ju) = (i as usize, j as usize);
                 let value = params.w_v1 * v1_bound_box(&p.wrenches[iu], &p.wrenches[ju], ball) + dist_term(p, iu, ju, params, d_bbox);
                 Item { value, level: Level::Box, i, j, v1: 0.0, epsilon: 0.0 }
@@ -408,6 +424,7 @@ mod tests {
                 contacts: [Contact { p: c + y * w, n: (y + tilt).normalize() }, Contact { p: c - y * w, n: (-y + tilt).normalize() }],
                 closed_y: [w, w],
                 sample: k,
+                reach_arms: None,
             });
         }
         out
@@ -437,6 +454,34 @@ mod tests {
             }
             if m == 5 {
                 assert!(sb.pairs_evaluated < sa.pairs_evaluated, "pruning must skip pairs: {sb:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn reach_arms_restrict_pairs_to_the_nearest_arm_assignment() {
+        use control::cell::ArmId;
+        let model = ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.5), r: 0.7 };
+        let g = GripperParams::robotiq_2f140();
+        let mut hyps = random_hyps(36, 3);
+        // Arm a reaches the half x + y > 0, arm b the other half (a made-up cell).
+        for h in &mut hyps {
+            let s = h.X_WG.translation.x + h.X_WG.translation.y;
+            h.reach_arms = Some([s > 0.0, s <= 0.0]);
+        }
+        let params = SynthesisParams { max_grasps: 400, ..Default::default() };
+        let (a, sa) = synthesize_exhaustive(&hyps, &model, &g, &params, 1.2);
+        let (b, sb) = synthesize(&hyps, &model, &g, &params, 1.2, &|_| {});
+        assert!(!a.is_empty());
+        assert_eq!(a, b);
+        let (_, all) = synthesize_exhaustive(&random_hyps(36, 3), &model, &g, &params, 1.2);
+        assert!(sa.pairs_total < all.pairs_total && sa.pairs_total == sb.pairs_total, "{} of {}", sa.pairs_total, all.pairs_total);
+        for d in &b {
+            let p = [d.arms[0].X_WG.translation.vector.into(), d.arms[1].X_WG.translation.vector.into()];
+            let arms = control::reach::assign_arms(p, [None, None]);
+            for k in 0..2 {
+                let s = d.arms[k].X_WG.translation.x + d.arms[k].X_WG.translation.y;
+                assert_eq!(arms[k] == ArmId::A, s > 0.0, "grasp {k} given to an arm that cannot reach it");
             }
         }
     }
