@@ -29,31 +29,29 @@ stage "3. perception segments the chair out of the two clouds"
 "$BIN/chairlift-perception" segment "$OUT/scene/cam0.ply" "$OUT/scene/cam1.ply" \
   --out "$OUT/object.ply" --png "$OUT/segmentation.png" --json | tee "$OUT/segment.json"
 
-DB="$OUT/db.clgrasp"
+DB="$OUT/db-cell-reach.clgrasp"
 if [ ! -f "$DB" ]; then
   stage "4. grasp database of template $TEMPLATE (built once, cached in $DB)"
-  "$BIN/chairlift-grasping" build-db --chair "$TEMPLATE" --samples 2000 --seed 1 \
-    --max-evaluations 2000 --out "$DB" --png "$OUT/db.png" --json | tee "$OUT/build-db.json"
+  # --cell-reach keeps only grasps that the arm they fall to can reach, approach
+  # and lift (DESIGN.md cell layout); --max-evaluations caps the exact synthesis.
+  "$BIN/chairlift-grasping" build-db --chair "$TEMPLATE" --samples 10000 --seed 1 \
+    --cell-reach --max-evaluations 1500 --out "$DB" --png "$OUT/db.png" --json | tee "$OUT/build-db.json"
 else
   stage "4. grasp database: cached $DB"
 fi
 "$BIN/chairlift-grasping" show-db "$DB" --json > "$OUT/show-db.json"
 
-if "$BIN/chairlift-grasping" detect --help > /dev/null 2>&1; then
-  stage "5. detection: register the template onto the chair, transfer and rank its grasps"
-  "$BIN/chairlift-grasping" detect --db "$DB" --cloud "$OUT/object.ply" --json > "$OUT/detect.json"
-  head -c 600 "$OUT/detect.json" >&2; echo >&2
-  GRASPS="$OUT/detect.json"
-else
-  stage "5. detection: not built yet; reachability is checked on the template's own grasps"
-  GRASPS="$OUT/show-db.json"
-fi
+stage "5. detection: register the template onto the chair, transfer, re-simulate and rank its grasps"
+"$BIN/chairlift-grasping" detect --db "$DB" --cloud "$OUT/object.ply" --png "$OUT/detect.png" --json > "$OUT/detect.json"
+python3 - "$OUT/detect.json" <<'PY' >&2
+import json, sys
+d = json.load(open(sys.argv[1]))
+r = d["registration"]
+print(f"template {d['template']}, fit {r['fit']:.3f} m, coverage {r['coverage']:.2f}, accepted {r['accepted']}; "
+      f"{len(d['grasps'])} grasps transferred, {d['reachable']} reachable by both arms")
+PY
 
-stage "6. reachability of the grasps by the two UR10 arms (IK, whole-arm collision, lift)"
-"$BIN/chairlift-control" reach --grasp "$GRASPS" --json > "$OUT/reach.json" || true
-head -c 400 "$OUT/reach.json" >&2; echo >&2
-
-stage "7. Bullet: two UR10 arms lift $CHAIR by hand-placed grasps (back post and front leg)"
+stage "6. Bullet: two UR10 arms lift $CHAIR by hand-placed grasps (back post and front leg)"
 "$BIN/chairlift-sim" physics-bench --chair "$CHAIR" --arms --json | tee "$OUT/lift.json"
 
 stage "done: results and pictures in $OUT"
