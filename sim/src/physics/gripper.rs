@@ -37,16 +37,19 @@ pub struct GripperModel {
 
 impl Default for GripperModel {
     fn default() -> Self {
+        // The geometry is the grasp planner's hand, so the hand that lifts is the
+        // hand the grasps were planned and checked for.
+        let g = grasping::gripper::GripperParams::robotiq_2f140();
         GripperModel {
-            max_opening: 0.136,
-            pad_length: 0.04,
-            pad_width: 0.03,
-            pad_thickness: 0.0075,
-            finger_thickness: 0.012,
-            palm_face_z: -0.075,
-            palm_half_x: 0.035,
-            palm_half_y: 0.085,
-            tcp_offset: 0.20,
+            max_opening: g.max_opening,
+            pad_length: g.pad_length,
+            pad_width: g.pad_width,
+            pad_thickness: g.pad_thickness,
+            finger_thickness: g.finger_thickness,
+            palm_face_z: g.palm_face_z,
+            palm_half_x: g.palm_half_x,
+            palm_half_y: g.palm_half_y,
+            tcp_offset: g.tcp_offset,
             palm_mass: 0.9,
             pad_mass: 0.1,
             max_force: 125.0,
