@@ -6,13 +6,13 @@
 //! to joint motors limited to the UR10's efforts.
 #![allow(non_snake_case)]
 
-use super::bullet::{PhysicsError, World};
+use super::bullet::PhysicsError;
 use super::chair_body::ChairBody;
-use super::lift::{LiftConfig, LiftOutcome};
+use super::lift::{floor_and_chair, LiftConfig, LiftOutcome};
 use super::ur10;
 use super::verdict::{judge, Record, Sample};
 use control::kinematics::{solve_ik, Joints, UR10, UR10_LIMITS};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3};
 use std::time::Instant;
 
 const HOME: Joints = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
@@ -64,14 +64,7 @@ pub fn arm_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig
         plans.push(plan);
     }
 
-    let mut world = World::new()?;
-    world.set_solver_iterations(cfg.solver_iterations)?;
-    let plane = world.add_plane_shape(Vector3::z(), 0.0)?;
-    let floor = world.add_rigid_body(plane, 0.0, Vector3::zeros(), &Isometry3::identity())?;
-    world.set_friction(floor, cfg.mu)?;
-    let shape = world.add_compound(&chair.pieces)?;
-    let body = world.add_rigid_body(shape, chair.mass, chair.inertia_diag, &chair.X_WI)?;
-    world.set_friction(body, 1.0)?;
+    let (mut world, body) = floor_and_chair(chair, cfg)?;
     let mut arms = Vec::new();
     for g in 0..2 {
         let (spec, links) = ur10::ur10_with_gripper(bases[g], &cfg.gripper);

@@ -79,10 +79,9 @@ struct Rig {
     pad_objects: [ObjectId; 2],
 }
 
-/// Run the lift of `chair` (standing as generated) with the two TCPs starting at
-/// `grasps` (gripper open).
-pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig) -> Result<LiftOutcome, PhysicsError> {
-    let dt = cfg.dt;
+/// The world every lift starts from: the floor (friction `cfg.mu`) and the chair
+/// as one dynamic compound body standing as generated. Returns the chair's body.
+pub(crate) fn floor_and_chair(chair: &ChairBody, cfg: &LiftConfig) -> Result<(World, ObjectId), PhysicsError> {
     let mut world = World::new()?;
     world.set_solver_iterations(cfg.solver_iterations)?;
     let plane = world.add_plane_shape(Vector3::z(), 0.0)?;
@@ -92,6 +91,14 @@ pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftC
     let body = world.add_rigid_body(shape, chair.mass, chair.inertia_diag, &chair.X_WI)?;
     // Bullet multiplies the frictions of a pair: chair 1.0 × pad (or floor) mu
     world.set_friction(body, 1.0)?;
+    Ok((world, body))
+}
+
+/// Run the lift of `chair` (standing as generated) with the two TCPs starting at
+/// `grasps` (gripper open).
+pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig) -> Result<LiftOutcome, PhysicsError> {
+    let dt = cfg.dt;
+    let (mut world, body) = floor_and_chair(chair, cfg)?;
 
     let mut rigs = Vec::new();
     for X_WG in grasps {
