@@ -3,8 +3,9 @@
 
 use control::cell::ArmId;
 use control::collision::{ChairObstacle, Obstacle, Scene};
+use control::bench::seat_rim_grasps;
 use control::reach::{assess_dual, GraspStatus, ReachConfig};
-use geometry::chair::{Chair, ChairKind, PartShape};
+use geometry::chair::{Chair, ChairKind};
 use geometry::TriMesh;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -91,28 +92,6 @@ fn two_grippers_at_the_same_place_collide_with_each_other() {
     assert!(assess_dual(&scene, &[ga, gb_far], [None, None], &cfg).reachable);
 }
 
-/// Seat-edge grasps of a procedural chair: 12 points around the seat's rim, 3 cm
-/// deep, approaching horizontally toward the seat centre, closing vertically.
-fn seat_rim_grasps(chair: &Chair) -> Vec<Isometry3<f64>> {
-    let seat = chair.parts.iter().find(|p| p.name == "seat").expect("every kind has a seat");
-    let c = seat.X_WP.translation.vector;
-    let mut out = Vec::new();
-    for k in 0..12 {
-        let a = k as f64 * std::f64::consts::TAU / 12.0;
-        let dir = Vector3::new(a.cos(), a.sin(), 0.0);
-        let reach = match seat.shape {
-            PartShape::Cuboid { half_extents } => {
-                let local = seat.X_WP.rotation.inverse() * dir;
-                (half_extents.x / local.x.abs().max(1e-9)).min(half_extents.y / local.y.abs().max(1e-9))
-            }
-            PartShape::Cylinder { radius, .. } => radius,
-        };
-        let p = Point3::from(c + dir * (reach - 0.03));
-        out.push(side_grasp(p, -dir));
-    }
-    out
-}
-
 #[test]
 fn every_procedural_chair_kind_has_a_dual_grasp_reachable_without_collision() {
     // Default config: grasp, approach and the 0.3 m lift all feasible.
@@ -120,7 +99,8 @@ fn every_procedural_chair_kind_has_a_dual_grasp_reachable_without_collision() {
     for kind in ChairKind::ALL {
         let chair = Chair::generate(kind, 1);
         let scene = scene_with(&chair.mesh());
-        let g = seat_rim_grasps(&chair);
+        let g = seat_rim_grasps(&chair, 12);
+        assert_eq!(g.len(), 12, "{kind:?}: every kind has a seat");
         let mut found = 0;
         'search: for i in 0..g.len() {
             for j in i + 1..g.len() {
