@@ -12,28 +12,7 @@ use crate::database::Template;
 
 /// Cylinder mesh of `radius` from `a` to `b` (12 sides, capped).
 pub fn cylinder_mesh(a: Point3<f64>, b: Point3<f64>, radius: f64) -> geometry::TriMesh {
-    let axis = (b - a).normalize();
-    let (u, v) = crate::analysis::wrench::tangent_basis(&axis);
-    let k = 12u32;
-    let mut vertices = Vec::new();
-    for end in [a, b] {
-        for s in 0..k {
-            let t = 2.0 * std::f64::consts::PI * s as f64 / k as f64;
-            vertices.push(end + radius * (t.cos() * u + t.sin() * v));
-        }
-    }
-    vertices.push(a);
-    vertices.push(b);
-    let (ca, cb) = (2 * k, 2 * k + 1);
-    let mut triangles = Vec::new();
-    for s in 0..k {
-        let n = (s + 1) % k;
-        triangles.push([s, n, k + n]);
-        triangles.push([s, k + n, k + s]);
-        triangles.push([ca, n, s]);
-        triangles.push([cb, k + s, k + n]);
-    }
-    geometry::TriMesh { vertices, triangles }
+    geometry::chair::cylinder_between(a, b, radius, 12)
 }
 
 /// Blue cylinder along the approach axis of a TCP, ending at the TCP.

@@ -38,6 +38,7 @@ mod shapes;
 pub mod stool;
 
 pub use mass::MassProperties;
+pub use shapes::cylinder_between;
 
 use crate::TriMesh;
 use nalgebra::{Isometry3, Vector3};

@@ -2,7 +2,7 @@
 
 use super::{PartShape, CYLINDER_SEGMENTS};
 use crate::TriMesh;
-use nalgebra::{Matrix3, Point3};
+use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
 impl PartShape {
@@ -71,6 +71,16 @@ pub(crate) fn cuboid_mesh(hx: f64, hy: f64, hz: f64) -> TriMesh {
     TriMesh { vertices, triangles }
 }
 
+/// A closed, outward-wound cylinder of `radius` with `sides` sides whose axis runs
+/// from `a` to `b` (markers in pictures, e.g. a grasp's approach axis).
+pub fn cylinder_between(a: Point3<f64>, b: Point3<f64>, radius: f64, sides: usize) -> TriMesh {
+    let axis = b - a;
+    let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &axis)
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI));
+    let X_WC = Isometry3::from_parts(Translation3::from(nalgebra::center(&a, &b).coords), rotation);
+    cylinder_mesh(radius, axis.norm() / 2.0, sides).transformed(&X_WC)
+}
+
 pub(crate) fn cylinder_mesh(r: f64, hh: f64, n: usize) -> TriMesh {
     let mut vertices = Vec::with_capacity(2 * n + 2);
     for z in [-hh, hh] {
@@ -93,4 +103,26 @@ pub(crate) fn cylinder_mesh(r: f64, hh: f64, n: usize) -> TriMesh {
         triangles.push([top, n32 + i, n32 + j]);
     }
     TriMesh { vertices, triangles }
+}
+
+#[cfg(test)]
+mod cylinder_between_tests {
+    use super::*;
+
+    #[test]
+    fn oblique_cylinder_spans_its_endpoints_with_the_prism_volume() {
+        let (a, b) = (Point3::new(0.1, -0.2, 0.3), Point3::new(-0.5, 0.4, 1.0));
+        let m = cylinder_between(a, b, 0.05, 16);
+        let axis = (b - a).normalize();
+        let len = (b - a).norm();
+        for p in &m.vertices {
+            let t = (p - a).dot(&axis);
+            let radial = ((p - a) - axis * t).norm();
+            assert!(t.abs() < 1e-12 || (t - len).abs() < 1e-12, "vertex off the end caps: t = {t}");
+            assert!(radial < 1e-12 || (radial - 0.05).abs() < 1e-12, "vertex off the rim: {radial}");
+        }
+        // 16-gon prism, outward wound: positive signed volume n/2 r² sin(2π/n) · len.
+        let expected = 8.0 * 0.05f64.powi(2) * (2.0 * PI / 16.0).sin() * len;
+        assert!((m.signed_volume() - expected).abs() < 1e-12, "{} vs {expected}", m.signed_volume());
+    }
 }
