@@ -25,3 +25,4 @@ pub mod chair_body;
 pub mod verdict;
 pub mod lift;
 pub mod arm_lift;
+pub mod cell;
