@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
-use geometry::{ChairSpec, TriMesh};
+use geometry::ChairSpec;
 use lcmtypes::transport::{Lcm, UrlPolicy};
 use perception::node::{install_shutdown_handler, shutdown_requested, utime_now};
 use sim::camera::KinectModel;
@@ -47,7 +47,7 @@ pub fn run(args: Args) -> Result<()> {
             let spec: ChairSpec = spec.parse().with_context(|| format!("--chair {spec}"))?;
             (format!("{}:{}", spec.kind.name(), spec.seed), spec.generate().mesh())
         }
-        (None, Some(path)) => (path.display().to_string(), TriMesh::load(path).with_context(|| format!("--mesh {}", path.display()))?),
+        (None, Some(path)) => (path.display().to_string(), sim::scene::load_chair_mesh(path).with_context(|| format!("--mesh {}", path.display()))?.0),
         _ => bail!("give exactly one of --chair KIND:SEED or --mesh FILE"),
     };
     if !(args.rate.is_finite() && args.rate > 0.0) {

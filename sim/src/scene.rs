@@ -21,6 +21,20 @@ pub fn default_camera_poses() -> Vec<Isometry3<f64>> {
         .collect()
 }
 
+/// Load a chair mesh for a scene and put it in the chair convention of
+/// DESIGN.md §1: footprint (xy bounding box) centred at the origin, lowest point
+/// on z = 0. A real mesh need not stand there (the paper's template has its
+/// origin at a corner, x, y in 0..0.4), and the cameras aim at (0, 0, 0.4), the
+/// arms stand around the origin. This is the one loader of a chair mesh for a
+/// scene (`render --mesh`, `run --mesh`, episodes); the shift is returned so a
+/// caller can report it. Procedural chairs already stand there (shift 0).
+pub fn load_chair_mesh(path: &std::path::Path) -> Result<(TriMesh, Vector3<f64>), geometry::MeshError> {
+    let mut mesh = TriMesh::load(path)?;
+    let shift = mesh.floor_centring_shift();
+    mesh.translate(&shift);
+    Ok((mesh, shift))
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     #[error("the chair mesh has no triangles")]
@@ -117,6 +131,18 @@ mod tests {
         assert!(scene.cast(&beside, 1.5).is_none());
         let up = Ray::new(Point3::new(1.0, 0.0, 2.0), Vector3::new(0.0, 0.0, 1.0));
         assert!(scene.cast(&up, 10.0).is_none());
+    }
+
+    #[test]
+    fn a_chair_mesh_off_the_origin_is_put_on_the_floor_at_the_origin() {
+        // A cube standing at x, y in 0.3..0.5 and floating 0.2 above the floor.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("off.obj");
+        cube(Point3::new(0.4, 0.4, 0.3), 0.1).save(&path).unwrap();
+        let (mesh, shift) = load_chair_mesh(&path).unwrap();
+        let (lo, hi) = mesh.aabb();
+        assert!((lo.x + hi.x).abs() < 1e-9 && (lo.y + hi.y).abs() < 1e-9 && lo.z.abs() < 1e-9, "{lo} {hi}");
+        assert!((hi.z - 0.2).abs() < 1e-9 && (shift - Vector3::new(-0.4, -0.4, -0.2)).norm() < 1e-9, "{shift}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub struct RenderArgs {
     /// Procedural chair KIND:SEED (dining, ladder, armchair, desk, arched, stool)
     #[arg(long, conflicts_with = "mesh", required_unless_present = "mesh")]
     pub chair: Option<String>,
-    /// Chair mesh (OBJ, STL, PLY; metres, z up, standing on z = 0)
+    /// Chair mesh (OBJ, STL, PLY; metres, z up, facing +x); moved so its footprint is centred at the origin and its lowest point is on z = 0
     #[arg(long)]
     pub mesh: Option<PathBuf>,
     /// Output folder (created if missing): cam0.ply cam1.ply cam0.png cam1.png cameras.json
@@ -44,7 +44,7 @@ fn load_chair(args: &RenderArgs) -> Result<(String, TriMesh)> {
             Ok((format!("{}:{}", spec.kind.name(), spec.seed), spec.generate().mesh()))
         }
         (None, Some(path)) => {
-            let mesh = TriMesh::load(path).with_context(|| format!("--mesh {}", path.display()))?;
+            let (mesh, _shift) = crate::scene::load_chair_mesh(path).with_context(|| format!("--mesh {}", path.display()))?;
             Ok((path.display().to_string(), mesh))
         }
         _ => bail!("give exactly one of --chair KIND:SEED or --mesh FILE"),
