@@ -11,3 +11,4 @@ pub mod database;
 pub mod build;
 pub mod picture;
 pub mod cli;
+pub mod node;

@@ -22,6 +22,8 @@ enum Command {
     ShowDb(cli::show_db::ShowDbArgs),
     /// Detect ranked dual grasps on an observed object cloud (template matching, CPD, transfer, reachability).
     Detect(cli::detect::DetectArgs),
+    /// Serve on LCM: segmented chair clouds in, ranked dual grasp sets and a DETECT status out, heartbeat.
+    Run(cli::run::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
         Command::BuildDb(a) => cli::build_db::run(a),
         Command::ShowDb(a) => cli::show_db::run(a),
         Command::Detect(a) => cli::detect::run(a),
+        Command::Run(a) => cli::run::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -121,6 +121,11 @@ enum Cmd {
         /// Exit after this many seconds in any case.
         #[arg(long)]
         max_seconds: Option<f64>,
+        /// What paces the setpoints: "wall" (a fixed rate on the wall clock) or
+        /// "robot" (one setpoint per received pair of joint states, as a UR's RTDE
+        /// loop works; follows a simulator's lockstep clock).
+        #[arg(long, default_value = "wall")]
+        clock: control::bus::process::Clock,
         /// Print a JSON summary on stdout at exit.
         #[arg(long)]
         json: bool,
@@ -271,7 +276,7 @@ fn run() -> Result<i32> {
         Cmd::Plan { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, png, json } => {
             cmd_plan(PlanArgs { grasp, index, chair, mesh, accel, speed_scale, rate, pregrasp, lift, close_time, png, json })
         }
-        Cmd::Run { url, channel_prefix, chair, mesh, rate, accel, watchdog_ms, once, hold_after_ms, max_seconds, json } => {
+        Cmd::Run { url, channel_prefix, chair, mesh, rate, accel, watchdog_ms, once, hold_after_ms, max_seconds, clock, json } => {
             let prefix = lcmtypes::channels::resolve_prefix(channel_prefix.as_deref()).context("--channel-prefix")?;
             let positive = |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(anyhow::anyhow!("{name} = {v} must be a positive number")) };
             positive("--watchdog-ms", watchdog_ms)?;
@@ -289,8 +294,9 @@ fn run() -> Result<i32> {
                 once,
                 hold_after: std::time::Duration::from_secs_f64(hold_after_ms / 1e3),
                 max_run: max_seconds.map(std::time::Duration::from_secs_f64),
+                clock,
             };
-            let summary = control::bus::process::run(&scene, &opts)?;
+            let summary = control::bus::process::run(scene, &opts)?;
             if json {
                 println!("{}", serde_json::to_string(&summary)?);
             }

@@ -5,6 +5,7 @@
 pub mod build_db;
 pub mod detect;
 pub mod json;
+pub mod run;
 pub mod sample;
 pub mod show_db;
 
