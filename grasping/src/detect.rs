@@ -58,7 +58,10 @@ pub const CAMERAS: [[f64; 3]; 2] = [[1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]];
 /// Parameters of a detection.
 #[derive(Debug, Clone)]
 pub struct DetectParams {
+    /// The coarse registration (wide kernel, nearly affine).
     pub cpd: CpdParams,
+    /// Refinement stages, each run from the previous stage's result (narrower kernels).
+    pub refine: Vec<CpdParams>,
     pub matching: MatchParams,
     /// Camera positions for the visibility mask; empty: register every template point.
     pub cameras: Vec<Point3<f64>>,
@@ -66,8 +69,13 @@ pub struct DetectParams {
     pub visible_min_cos: f64,
     /// Largest mean warped-template -> observed distance (m) of an accepted fit.
     pub max_fit: f64,
-    /// Move each template horizontally onto the observed footprint before CPD ([`footprint_shift`]).
+    /// Move each template horizontally onto the observed footprint before CPD
+    /// ([`footprint_shift`]); implied by `prealign_scale` and `yaw_candidates > 1`.
     pub center_footprint: bool,
+    /// Also scale each template per axis to the observed bounding box before CPD ([`prealign`]).
+    pub prealign_scale: bool,
+    /// Yaw turns tried before CPD (about the footprint centre, in equal steps; 1 = none).
+    pub yaw_candidates: usize,
     /// Neighbours of the warp F.
     pub warp_k: usize,
     pub warp_order: WarpOrder,
@@ -85,10 +93,13 @@ impl Default for DetectParams {
     fn default() -> Self {
         DetectParams {
             cpd: CpdParams::default(),
+            refine: Vec::new(),
             matching: MatchParams::default(),
             cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
             visible_min_cos: 0.05,
             center_footprint: true,
+            prealign_scale: true,
+            yaw_candidates: 4,
             max_fit: 0.03,
             warp_k: 10,
             warp_order: WarpOrder::Linear,
@@ -269,20 +280,98 @@ pub fn footprint_shift(template: &[Point3<f64>], observed: &[Point3<f64>]) -> Ve
     centre(observed) - centre(template)
 }
 
+/// Axis-aligned bounding box (lo, hi) of a cloud.
+fn bounds(c: &[Point3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for q in c {
+        lo = lo.inf(&q.coords);
+        hi = hi.sup(&q.coords);
+    }
+    (lo, hi)
+}
+
+/// Rigid-plus-scale pre-alignment of a template before CPD: turn it by `yaw`
+/// about its footprint centre, move that centre onto the observed one
+/// ([`footprint_shift`]) and, with `scale`, stretch each axis so the bounding
+/// box matches the observed one (z from the floor: both stand on z = 0; scale
+/// clamped to [0.5, 2]). Returns the moved points and normals.
+///
+/// Why: CPD's default kernel is wide (nearly affine) but starts from a small
+/// sigma2, so it only follows what is within a few centimetres; a chair 15 %
+/// lower than the template or turned by 90° (the paper's chair faces +y) is
+/// out of its reach. The observed box is reliable: the two diagonal cameras
+/// see the top and every side down to the floor; only faces like the seat's
+/// underside are hidden, and they do not set the box. The map is affine, so the
+/// warp F (first-order, exact for affine maps) carries grasps through it exactly.
+pub fn prealign(points: &[Point3<f64>], normals: &[Vector3<f64>], observed: &[Point3<f64>], yaw: f64, scale: bool) -> (Vec<Point3<f64>>, Vec<Vector3<f64>>) {
+    let (tlo, thi) = bounds(points);
+    let c_t = Vector3::new((tlo.x + thi.x) / 2.0, (tlo.y + thi.y) / 2.0, 0.0);
+    let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
+    let turned: Vec<Point3<f64>> = points.iter().map(|p| Point3::from(c_t + rot * (p.coords - c_t))).collect();
+    let shift = footprint_shift(&turned, observed);
+    let (tlo, thi) = bounds(&turned);
+    let (olo, ohi) = bounds(observed);
+    let s = if scale {
+        let ratio = |o: f64, t: f64| if t > 1e-6 && o > 1e-6 { (o / t).clamp(0.5, 2.0) } else { 1.0 };
+        Vector3::new(ratio(ohi.x - olo.x, thi.x - tlo.x), ratio(ohi.y - olo.y, thi.y - tlo.y), ratio(ohi.z.max(0.0), thi.z.max(0.0)))
+    } else {
+        Vector3::repeat(1.0)
+    };
+    let c = c_t + shift;
+    let moved = turned.iter().map(|p| Point3::from(c + (p.coords + shift - c).component_mul(&s))).collect();
+    // normals transform by the inverse transpose of the linear part (diag(s) R)
+    let moved_n = normals.iter().map(|n| (rot * n).component_div(&s).try_normalize(1e-12).unwrap_or(rot * n)).collect();
+    (moved, moved_n)
+}
+
+/// CPD from `pts` onto `observed` with the visible mask: the coarse stage
+/// ([`DetectParams::cpd`]), then each refinement stage from where the previous
+/// one left the points ([`DetectParams::refine`]). Iterations and seconds add
+/// up; status, sigma2 and the field are the last stage's.
+fn register_stages(pts: &[Point3<f64>], visible: &[bool], observed: &[Point3<f64>], p: &DetectParams) -> Result<perception::registration::CpdResult, CpdError> {
+    let mut r = register_visible(pts, visible, observed, &p.cpd)?;
+    for stage in &p.refine {
+        let next = register_visible(&r.warped, visible, observed, stage)?;
+        let (iterations, seconds) = (r.stats.iterations + next.stats.iterations, r.stats.seconds + next.stats.seconds);
+        r = next;
+        r.stats.iterations = iterations;
+        r.stats.seconds = seconds;
+    }
+    Ok(r)
+}
+
 /// Step 1: register every template's visible part, keep the best explanation.
 fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
     let mut best: Option<Matched> = None;
+    let mut best_criterion = f64::INFINITY;
     let mut scores = Vec::with_capacity(templates.len());
     for (i, t) in templates.iter().enumerate() {
-        let shift = if p.center_footprint { footprint_shift(&t.cloud.points, observed) } else { Vector3::zeros() };
-        let moved: Vec<Point3<f64>> = t.cloud.points.iter().map(|q| q + shift).collect();
-        let pts = &moved;
-        let mut visible = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, &t.cloud.normals, &p.cameras, p.visible_min_cos) };
-        // a template seen from nowhere (odd normals) is registered whole rather than not at all
-        if visible.iter().filter(|v| **v).count() < 10.min(pts.len()) {
-            visible = vec![true; pts.len()];
+        let see = |pts: &[Point3<f64>], normals: &[Vector3<f64>]| {
+            let visible = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, normals, &p.cameras, p.visible_min_cos) };
+            // a template seen from nowhere (odd normals) is registered whole rather than not at all
+            if visible.iter().filter(|v| **v).count() < 10.min(pts.len()) { vec![true; pts.len()] } else { visible }
+        };
+        // pre-alignment: the yaw turn whose pre-aligned visible points explain the
+        // observation best (the matching criterion before any CPD)
+        let mut pre: Option<(f64, Vec<Point3<f64>>, Vec<bool>)> = None;
+        for k in 0..p.yaw_candidates.max(1) {
+            let yaw = k as f64 * std::f64::consts::TAU / p.yaw_candidates.max(1) as f64;
+            let (moved, normals) = if p.center_footprint || p.prealign_scale || k > 0 {
+                prealign(&t.cloud.points, &t.cloud.normals, observed, yaw, p.prealign_scale)
+            } else {
+                (t.cloud.points.clone(), t.cloud.normals.clone())
+            };
+            let visible = see(&moved, &normals);
+            let seen: Vec<Point3<f64>> = moved.iter().zip(&visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
+            let (res, _, fit) = score(&seen, observed, &p.matching);
+            let c = p.matching.criterion_value(res, fit);
+            if pre.as_ref().is_none_or(|(b, _, _)| c < *b) {
+                pre = Some((c, moved, visible));
+            }
         }
-        let r = register_visible(pts, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
+        let (_, moved, visible) = pre.expect("at least one yaw candidate");
+        let pts = &moved;
+        let r = register_stages(pts, &visible, observed, p).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
         let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
         let max_residual = p.matching.max_residual.max(perception::registration::matching::mean_spacing(&r.warped));
         // both directions must fit: the observation explained (coverage, residual)
@@ -290,8 +379,10 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
         // plate thickness of the observed ones, so this bound is looser)
         let accepted = coverage >= p.matching.min_coverage && residual <= max_residual && fit <= p.max_fit;
         let confidence = (coverage * (max_residual / residual.max(1e-12)).min(1.0) * (p.max_fit / fit.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
-        scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, accepted });
-        if best.as_ref().is_none_or(|b| residual < b.registration.residual) {
+        let criterion = p.matching.criterion_value(residual, fit);
+        scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, criterion, accepted });
+        if criterion < best_criterion {
+            best_criterion = criterion;
             best = Some(Matched {
                 index: i,
                 scores: Vec::new(),

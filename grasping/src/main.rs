@@ -24,6 +24,8 @@ enum Command {
     Detect(cli::detect::DetectArgs),
     /// Serve on LCM: segmented chair clouds in, ranked dual grasp sets and a DETECT status out, heartbeat.
     Run(cli::run::RunArgs),
+    /// Per-chair detection table: simulated views of procedural and real chairs, fit against the true surface, grasps in force closure.
+    DetectBench(cli::detect_bench::DetectBenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         Command::ShowDb(a) => cli::show_db::run(a),
         Command::Detect(a) => cli::detect::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::DetectBench(a) => cli::detect_bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

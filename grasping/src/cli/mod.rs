@@ -4,6 +4,7 @@
 
 pub mod build_db;
 pub mod detect;
+pub mod detect_bench;
 pub mod json;
 pub mod run;
 pub mod sample;

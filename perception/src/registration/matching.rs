@@ -20,6 +20,21 @@ use serde::Serialize;
 
 use super::cpd::{register_nonrigid, CpdError, CpdParams, CpdResult};
 
+/// What "explains the observation best" means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Criterion {
+    /// Mean capped observed -> warped distance only (session 1): a larger
+    /// template (an armchair's armrests) explains every chair at least as well,
+    /// so it won on dining, arched and cantilever chairs while sticking out of them.
+    Residual,
+    /// Residual plus the mean capped warped -> observed distance (a symmetric
+    /// Chamfer distance): the template must explain the observation and must
+    /// not put points where nothing was seen (its hidden faces lie within a
+    /// plate thickness of seen ones, so they cost little).
+    Chamfer,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct MatchParams {
     /// Distance (m) within which an observed point counts as explained.
@@ -28,11 +43,23 @@ pub struct MatchParams {
     pub cap: f64,
     pub min_coverage: f64,
     pub max_residual: f64,
+    pub criterion: Criterion,
 }
 
 impl Default for MatchParams {
     fn default() -> Self {
-        MatchParams { tau: 0.02, cap: 0.10, min_coverage: 0.80, max_residual: 0.015 }
+        MatchParams { tau: 0.02, cap: 0.10, min_coverage: 0.80, max_residual: 0.015, criterion: Criterion::Chamfer }
+    }
+}
+
+impl MatchParams {
+    /// The matching criterion's value (smaller is better) from a fit's residual
+    /// and template fit (both m; the fit capped like the residual).
+    pub fn criterion_value(&self, residual: f64, template_fit: f64) -> f64 {
+        match self.criterion {
+            Criterion::Residual => residual,
+            Criterion::Chamfer => residual + template_fit.min(self.cap),
+        }
     }
 }
 
@@ -43,8 +70,10 @@ pub struct MatchScore {
     pub residual: f64,
     /// Share of observed points within tau of the warped template.
     pub coverage: f64,
-    /// Mean distance warped template -> observed (m), for information.
+    /// Mean distance warped template -> observed (m).
     pub template_fit: f64,
+    /// The value compared between templates ([`MatchParams::criterion_value`]).
+    pub criterion: f64,
     pub accepted: bool,
 }
 
@@ -98,8 +127,9 @@ pub fn match_templates(
         let r = register_nonrigid(t, observed, cpd)?;
         let (residual, coverage, template_fit) = score(&r.warped, observed, p);
         let accepted = coverage >= p.min_coverage && residual <= p.max_residual.max(mean_spacing(&r.warped));
-        scores.push(MatchScore { template: i, residual, coverage, template_fit, accepted });
-        if best.as_ref().is_none_or(|(b, _)| residual < scores[*b].residual) {
+        let criterion = p.criterion_value(residual, template_fit);
+        scores.push(MatchScore { template: i, residual, coverage, template_fit, criterion, accepted });
+        if best.as_ref().is_none_or(|(b, _)| criterion < scores[*b].criterion) {
             best = Some((i, r));
         }
     }

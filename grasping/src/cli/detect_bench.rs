@@ -1,0 +1,445 @@
+//! `detect-bench --db DB [--chairs procedural:N] [--mesh-dir D] [--json]`: the
+//! per-chair detection table of issue #6's done-when (DESIGN.md §3 steps 9-12).
+//!
+//! For every chair: simulate what the two cameras see, run
+//! [`crate::detect::detect`] on it, and measure the result against the chair's
+//! TRUE mesh: chosen template, mean distance of the warped template cloud to
+//! the true surface, coverage, confidence accepted/refused, grasps kept on the
+//! reconstruction (they passed force closure there) and how many of those still
+//! close in force closure on the true chair, seconds.
+//!
+//! Observation: the depth renderer lives in the sim crate, which grasping may
+//! not depend on (order geometry → perception → grasping → sim). So the cloud is
+//! taken from the mesh surface with a visibility filter from the DESIGN.md §1
+//! camera positions ([`simulated_view`]): area-uniform surface samples kept when
+//! the ray from a camera reaches them unoccluded (parry ray cast against the
+//! mesh) at an incidence below the Kinect's 80° dropout, moved along that ray by
+//! the Kinect v1 axial noise, then voxel-downsampled at 0.02 m like the
+//! segmentation's output. What it lacks against `render` + `segment`: pixel
+//! quantisation and the statistical outlier removal (the points are all on the
+//! chair anyway). Real meshes are put on the floor at the origin first, as the
+//! sim's scene loader does (`TriMesh::floor_centring_shift`).
+
+#![allow(non_snake_case)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::query::{PointQuery, Ray, RayCast};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+
+use geometry::chair::ChairKind;
+use geometry::{ChairSpec, PointCloud, TriMesh};
+
+use perception::registration::matching::Criterion;
+use perception::registration::CpdParams;
+
+use crate::analysis::{analyse_grasp, Contact, ContactModel};
+use crate::database::Template;
+use crate::detect::{detect, DetectParams, DetectResult, CAMERAS};
+use crate::hypothesis::{close_fingers, ChairCollider};
+
+#[derive(Debug, clap::Args)]
+pub struct DetectBenchArgs {
+    /// Grasp database file (build-db), e.g. one template of each procedural kind.
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Procedural chairs: `procedural:N` (N new chairs of every kind, seeds from
+    /// --first-seed), or a comma-separated list of KIND:SEED; `none` for none.
+    #[arg(long, default_value = "procedural:1")]
+    pub chairs: String,
+    /// First seed of the `procedural:N` chairs (templates are usually seed 0).
+    #[arg(long, default_value_t = 100)]
+    pub first_seed: u64,
+    /// Folder of real chair meshes (OBJ, PLY, STL; one per file stem), e.g. ../shared/chairs.
+    #[arg(long)]
+    pub mesh_dir: Option<PathBuf>,
+    /// Surface samples per chair before the visibility filter.
+    #[arg(long, default_value_t = 60_000)]
+    pub view_points: usize,
+    /// Seed of the surface samples, the depth noise and the registration.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Also check reachability in the UR10 cell (slower; not in the table).
+    #[arg(long)]
+    pub reach: bool,
+    /// Registration refinement stages after the coarse CPD, `BETA:LAMBDA:ITERATIONS:SIGMA2`
+    /// comma-separated (normalised units, exact kernel); `none`; default: detect's own.
+    #[arg(long)]
+    pub refine: Option<String>,
+    /// Matching criterion: chamfer (default) or residual (session 1's).
+    #[arg(long)]
+    pub criterion: Option<String>,
+    /// Skip the per-axis bounding-box scaling before CPD.
+    #[arg(long)]
+    pub no_prealign_scale: bool,
+    /// Yaw turns tried before CPD (default: detect's own; 1 = none).
+    #[arg(long)]
+    pub yaw: Option<usize>,
+    /// Outlier weight w of every CPD stage (default: detect's own).
+    #[arg(long)]
+    pub w: Option<f64>,
+    /// Machine-readable result on stdout: keys `rows`, `summary`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One chair's line of the table.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub chair: String,
+    pub template: String,
+    /// Mean distance of the warped template cloud to the chair's true surface (m).
+    pub fit_true: f64,
+    /// Mean distance warped template -> observed cloud (m) (the detection's own `fit`).
+    pub fit_observed: f64,
+    /// Mean capped observed -> warped distance (m).
+    pub residual: f64,
+    pub coverage: f64,
+    pub confidence: f64,
+    pub accepted: bool,
+    pub observed_points: usize,
+    pub template_grasps: usize,
+    /// Kept after transfer: re-closed and in force closure on the reconstruction.
+    pub transferred: usize,
+    /// Of those, re-closed on the TRUE chair mesh (opened gripper free, both pads
+    /// touching) and in force closure there.
+    pub force_closure_true: usize,
+    /// Why the others failed on the true chair: [open gripper collides, a pad misses, not force closure].
+    pub true_failures: [usize; 3],
+    /// Why template grasps were dropped on the reconstruction.
+    pub dropped: crate::detect::DropCounts,
+    /// Every template's matching criterion value (m), database order.
+    pub scores: Vec<(String, f64)>,
+    pub iterations: usize,
+    pub seconds: f64,
+}
+
+/// The chairs named by `--chairs` and `--mesh-dir`: (name, mesh on the floor at the origin).
+pub fn bench_chairs(chairs: &str, first_seed: u64, mesh_dir: Option<&Path>) -> anyhow::Result<Vec<(String, TriMesh)>> {
+    let mut out = Vec::new();
+    let chairs = chairs.trim();
+    if let Some(n) = chairs.strip_prefix("procedural:") {
+        let n: u64 = n.parse().with_context(|| format!("--chairs {chairs}: N must be a count"))?;
+        for kind in ChairKind::ALL {
+            for seed in first_seed..first_seed + n {
+                out.push((format!("{}:{seed}", kind.name()), geometry::chair::Chair::generate(kind, seed).mesh()));
+            }
+        }
+    } else if chairs != "none" && !chairs.is_empty() {
+        for s in chairs.split(',') {
+            let spec: ChairSpec = s.trim().parse().with_context(|| format!("--chairs: {s:?}"))?;
+            out.push((format!("{}:{}", spec.kind.name(), spec.seed), spec.generate().mesh()));
+        }
+    }
+    if let Some(dir) = mesh_dir {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+            .with_context(|| format!("--mesh-dir {}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().and_then(|e| e.to_str()).is_some_and(|e| ["obj", "ply", "stl"].contains(&e.to_ascii_lowercase().as_str())))
+            .collect();
+        files.sort();
+        let mut stems = std::collections::BTreeSet::new();
+        for f in files {
+            let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            if !stems.insert(stem.clone()) {
+                continue; // the same chair in another format (paper_dining_chair.ply / .stl)
+            }
+            let mut mesh = TriMesh::load(&f).with_context(|| format!("--mesh-dir: {}", f.display()))?;
+            let shift = mesh.floor_centring_shift();
+            mesh.translate(&shift);
+            out.push((stem, mesh));
+        }
+    }
+    if out.is_empty() {
+        bail!("no chairs: give --chairs procedural:N or KIND:SEED,... and/or --mesh-dir");
+    }
+    Ok(out)
+}
+
+/// Kinect v1 axial noise sigma(z) (DESIGN.md §2), z in metres.
+fn kinect_sigma(z: f64) -> f64 {
+    0.0012 + 0.0019 * (z - 0.4).powi(2)
+}
+
+/// What the cameras see of `mesh` (module doc): visible, noisy surface points,
+/// voxel-downsampled at `voxel` m.
+pub fn simulated_view(mesh: &TriMesh, cameras: &[Point3<f64>], samples: usize, voxel: f64, seed: u64) -> PointCloud {
+    let cloud = geometry::sampling::sample_surface(mesh, samples, seed);
+    let parry = mesh.to_parry();
+    let normals = cloud.normals.clone().unwrap_or_default();
+    let min_cos = 10f64.to_radians().sin(); // incidence below 80°
+    let seen: Vec<Option<Point3<f64>>> = cloud
+        .points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            for c in cameras {
+                let d = p - c;
+                let dist = d.norm();
+                let dir = d / dist;
+                if let Some(n) = normals.get(i) {
+                    if n.dot(&dir).abs() < min_cos {
+                        continue;
+                    }
+                }
+                let ray = Ray::new(*c, dir);
+                let hit = parry.cast_local_ray(&ray, dist + 0.01, true);
+                if hit.is_some_and(|t| t >= dist - 0.002) {
+                    // Box-Muller normal deviate along the ray
+                    let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+                    let g = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+                    return Some(p + dir * (g * kinect_sigma(dist)));
+                }
+            }
+            None
+        })
+        .collect();
+    let pts: Vec<Point3<f64>> = seen.into_iter().flatten().collect();
+    geometry::voxel::voxel_downsample(&PointCloud { points: pts, normals: None }, voxel)
+}
+
+/// Mean distance of `points` to the surface of `mesh`.
+pub fn mean_distance_to_surface(points: &[Point3<f64>], mesh: &parry3d_f64::shape::TriMesh) -> f64 {
+    points.par_iter().map(|p| (mesh.project_local_point(p, false).point - p).norm()).sum::<f64>() / points.len().max(1) as f64
+}
+
+/// Area-weighted centroid of a mesh surface (a centre of mass estimate that
+/// does not need a watertight, consistently wound mesh).
+fn surface_centroid(mesh: &TriMesh) -> Point3<f64> {
+    let (mut c, mut a) = (Vector3::zeros(), 0.0);
+    for t in 0..mesh.triangles.len() {
+        let [p, q, r] = mesh.triangle(t);
+        let w = mesh.triangle_area(t);
+        c += w * (p.coords + q.coords + r.coords) / 3.0;
+        a += w;
+    }
+    Point3::from(c / a.max(1e-300))
+}
+
+/// How many detected grasps close in force closure on the true chair: the opened
+/// gripper must not intersect it, both fingers must close onto it with their
+/// pads, and the four contacts must be in force closure (template friction,
+/// centre of mass at the true surface centroid).
+pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 3])> {
+    let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
+    let com = surface_centroid(truth);
+    let radius = truth.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
+    let model = ContactModel { mu: t.contact_model.mu, com, r: radius };
+    let gr = &t.gripper;
+    // 0 = in force closure, 1 + failure index otherwise
+    let outcome: Vec<usize> = r
+        .grasps
+        .par_iter()
+        .map(|g| {
+            let mut contacts: Vec<Contact> = Vec::with_capacity(4);
+            for a in &g.grasp.arms {
+                if collider.gripper_collides(&a.X_WG, gr, gr.max_opening / 2.0, gr.max_opening / 2.0) {
+                    return 1;
+                }
+                match close_fingers(&collider, gr, &a.X_WG) {
+                    Ok((c, _)) => contacts.extend(c),
+                    Err(_) => return 2,
+                }
+            }
+            if analyse_grasp(&contacts, &model).force_closure { 0 } else { 3 }
+        })
+        .collect();
+    let count = |k: usize| outcome.iter().filter(|o| **o == k).count();
+    Ok((count(0), [count(1), count(2), count(3)]))
+}
+
+/// One chair: view, detect, measure.
+pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &DetectParams, view_points: usize, seed: u64) -> anyhow::Result<BenchRow> {
+    let cameras: Vec<Point3<f64>> = CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
+    let observed = simulated_view(truth, &cameras, view_points, 0.02, seed);
+    if observed.points.is_empty() {
+        bail!("{name}: the cameras see nothing of it");
+    }
+    let r = detect(templates, &observed.points, p).with_context(|| format!("detect on {name}"))?;
+    let t = &templates[r.template_index];
+    let parry = truth.to_parry();
+    let g = &r.registration;
+    let (force_closure_true, true_failures) = force_closure_on_true(&r, t, truth)?;
+    Ok(BenchRow {
+        chair: name.to_string(),
+        template: r.template.clone(),
+        fit_true: mean_distance_to_surface(&r.warped_cloud, &parry),
+        fit_observed: g.fit,
+        residual: g.residual,
+        coverage: g.coverage,
+        confidence: g.confidence,
+        accepted: g.accepted,
+        observed_points: observed.points.len(),
+        template_grasps: r.dropped.template_grasps,
+        transferred: r.grasps.len(),
+        force_closure_true,
+        true_failures,
+        dropped: r.dropped,
+        scores: r.scores.iter().map(|s| (templates[s.template].name.clone(), s.criterion)).collect(),
+        iterations: g.iterations,
+        seconds: r.seconds.total,
+    })
+}
+
+/// `BETA:LAMBDA:ITERATIONS:SIGMA2,...` -> refinement stages (exact kernel, joint normalisation).
+pub fn parse_refine(s: &str) -> anyhow::Result<Vec<CpdParams>> {
+    if s.trim() == "none" {
+        return Ok(Vec::new());
+    }
+    s.split(',')
+        .map(|stage| {
+            let f: Vec<f64> = stage.split(':').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--refine stage {stage:?}: numbers expected"))?;
+            if f.len() != 4 || f.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                bail!("--refine stage {stage:?}: give BETA:LAMBDA:ITERATIONS:SIGMA2, all positive");
+            }
+            Ok(CpdParams { beta: f[0], lambda: f[1], max_iterations: f[2] as usize, sigma2_init: Some(f[3]), low_rank: None, ..CpdParams::default() })
+        })
+        .collect()
+}
+
+fn summary(rows: &[BenchRow]) -> serde_json::Value {
+    let n = rows.len().max(1) as f64;
+    let max_fit = rows.iter().map(|r| r.fit_true).fold(0.0, f64::max);
+    json!({
+        "chairs": rows.len(),
+        "accepted": rows.iter().filter(|r| r.accepted).count(),
+        "fit_true_mean": rows.iter().map(|r| r.fit_true).sum::<f64>() / n,
+        "fit_true_max": max_fit,
+        "within_15mm": rows.iter().filter(|r| r.fit_true <= 0.015).count(),
+        "with_transferred_grasps": rows.iter().filter(|r| r.transferred > 0).count(),
+        "with_force_closure_on_true": rows.iter().filter(|r| r.force_closure_true > 0).count(),
+        "seconds_mean": rows.iter().map(|r| r.seconds).sum::<f64>() / n,
+    })
+}
+
+pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
+    let templates = crate::database::load(&a.db).context("--db")?;
+    if a.view_points == 0 {
+        bail!("--view-points 0: must be at least 1");
+    }
+    let chairs = bench_chairs(&a.chairs, a.first_seed, a.mesh_dir.as_deref())?;
+    let mut p = DetectParams::default();
+    if let Some(r) = &a.refine {
+        p.refine = parse_refine(r)?;
+    }
+    match a.criterion.as_deref() {
+        None => {}
+        Some("chamfer") => p.matching.criterion = Criterion::Chamfer,
+        Some("residual") => p.matching.criterion = Criterion::Residual,
+        Some(c) => bail!("--criterion {c}: must be chamfer or residual"),
+    }
+    if let Some(w) = a.w {
+        if !(0.0..1.0).contains(&w) {
+            bail!("--w {w}: must be in [0, 1)");
+        }
+        p.cpd.w = w;
+        for s in &mut p.refine {
+            s.w = w;
+        }
+    }
+    if a.no_prealign_scale {
+        p.prealign_scale = false;
+    }
+    if let Some(y) = a.yaw {
+        p.yaw_candidates = y.max(1);
+    }
+    p.cpd.seed = a.seed;
+    if !a.reach {
+        p.reach = None;
+    }
+    let bar = super::progress_bar(chairs.len() as u64, "detect-bench");
+    let mut rows = Vec::with_capacity(chairs.len());
+    for (name, mesh) in &chairs {
+        bar.set_message(name.clone());
+        rows.push(bench_chair(name, mesh, &templates, &p, a.view_points, a.seed)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    let written = (|| -> std::io::Result<()> {
+        if a.json {
+            writeln!(out, "{}", json!({ "rows": rows, "summary": summary(&rows) }))?;
+        } else {
+            writeln!(out, "| chair | template | fit vs true mm | coverage | confidence | accepted | grasps transferred | in force closure on true chair | s |")?;
+            writeln!(out, "|---|---|---:|---:|---:|---|---:|---:|---:|")?;
+            for r in &rows {
+                writeln!(
+                    out,
+                    "| {} | {} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
+                    r.chair, r.template, r.fit_true * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
+                    r.transferred, r.template_grasps, r.force_closure_true, r.seconds
+                )?;
+            }
+            writeln!(out, "{}", summary(&rows))?;
+        }
+        out.flush()
+    })();
+    match written {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("writing to stdout"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(lo: Point3<f64>, hi: Point3<f64>) -> TriMesh {
+        let (v, t) = crate::transfer::reconstruct::box_mesh(lo, hi);
+        TriMesh { vertices: v, triangles: t }
+    }
+
+    #[test]
+    fn the_view_shows_faces_toward_the_cameras_only() {
+        // A 0.4 m cube on the floor: the cameras at (1, -1, 1) and (-1, 1, 1) see
+        // its top and its four sides (each side faces one camera), never its bottom.
+        let mesh = cube(Point3::new(-0.2, -0.2, 0.0), Point3::new(0.2, 0.2, 0.4));
+        let cams: Vec<Point3<f64>> = CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
+        let v = simulated_view(&mesh, &cams, 20_000, 0.02, 3);
+        assert!(v.points.len() > 500, "{}", v.points.len());
+        // (side points near the floor are seen; the bottom face's interior is not)
+        let bottom = v.points.iter().filter(|p| p.z < 0.005 && p.x.abs() < 0.17 && p.y.abs() < 0.17).count();
+        assert_eq!(bottom, 0);
+        let top = v.points.iter().filter(|p| p.z > 0.395).count();
+        assert!(top > 100, "top {top}");
+        // every point lies within noise (a few mm) of the surface
+        let d = mean_distance_to_surface(&v.points, &mesh.to_parry());
+        assert!(d < 0.004, "{d}");
+        // a second cube hidden behind the first (seen from neither camera's side) is not seen
+        let mut both = mesh.clone();
+        both.append(&cube(Point3::new(-0.05, -0.05, 0.0), Point3::new(0.05, 0.05, 0.1)));
+        let v2 = simulated_view(&both, &cams, 20_000, 0.02, 3);
+        assert!(v2.points.iter().all(|p| !(p.x.abs() < 0.04 && p.y.abs() < 0.04 && p.z < 0.09)));
+    }
+
+    #[test]
+    fn chairs_are_named_and_real_meshes_stand_at_the_origin() {
+        let c = bench_chairs("procedural:1", 5, None).unwrap();
+        assert_eq!(c.len(), ChairKind::ALL.len());
+        assert_eq!(c[0].0, "dining:5");
+        assert!(bench_chairs("none", 0, None).is_err());
+        assert!(bench_chairs("procedural:x", 0, None).is_err());
+        let dir = std::env::temp_dir().join(format!("chairlift-detect-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        cube(Point3::new(0.1, 0.2, 0.3), Point3::new(0.5, 0.4, 0.9)).save(dir.join("box.obj")).unwrap();
+        let c = bench_chairs("none", 0, Some(&dir)).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let (lo, hi) = c[0].1.aabb();
+        assert_eq!(c[0].0, "box");
+        assert!((lo.x + hi.x).abs() < 1e-9 && (lo.y + hi.y).abs() < 1e-9 && lo.z.abs() < 1e-9, "{lo} {hi}");
+    }
+
+    #[test]
+    fn surface_distance_is_exact_on_a_box() {
+        let mesh = cube(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 1.0, 1.0)).to_parry();
+        let d = mean_distance_to_surface(&[Point3::new(0.5, 0.5, 1.2), Point3::new(0.5, 0.5, 0.9)], &mesh);
+        assert!((d - 0.15).abs() < 1e-12, "{d}");
+    }
+}
