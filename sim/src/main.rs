@@ -25,7 +25,7 @@ enum Command {
     Render(cmd_render::Args),
     /// Real-time factor of the physics lift scene (scripted lift, hand-placed grasps) and its verdict.
     PhysicsBench(cmd_physics_bench::Args),
-    /// Publish both depth cameras' frames on LCM at a steady rate (stops on SIGINT/SIGTERM or after --frames).
+    /// The simulator on LCM: depth frames; --physics: the arms and grippers like real hardware; --episode: one judged episode (exit 0 lifted, 1 not, 2 error).
     Run(cmd_run::Args),
 }
 
@@ -35,7 +35,8 @@ fn main() -> ExitCode {
         Command::Chair(args) => cmd_chair::run(args),
         Command::Render(args) => cmd_render::run(args),
         Command::PhysicsBench(args) => cmd_physics_bench::run(args),
-        Command::Run(args) => cmd_run::run(args),
+        // exit codes of its own: 0 lifted / done, 1 episode failed, 2 error
+        Command::Run(args) => return cmd_run::main(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
