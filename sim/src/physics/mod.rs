@@ -21,6 +21,7 @@ pub use bullet::{
 pub mod gripper;
 pub mod mount;
 pub mod ur10;
+pub mod urdf_arm;
 pub mod chair_body;
 pub mod verdict;
 pub mod lift;
