@@ -304,6 +304,7 @@ fn run_episode(args: &Args, chair: &str, prefix: &str, mut lcm: Lcm, mut robot: 
     while !monitor.finished() {
         if shutdown_requested() {
             if let Some(c) = monitor.abort(now(), "interrupted (SIGINT/SIGTERM)") {
+                say(&c.line());
                 changes.push(c);
             }
             break;
