@@ -407,14 +407,13 @@ pub fn status_msg(utime: i64, result: Result<[f64; 4], (&str, f64)>) -> lcmtypes
 mod tests {
     use super::*;
     use crate::analysis::Contact;
-    use crate::detect::{DetectSeconds, DropCounts, RegistrationReport};
     use crate::synthesis::DualGrasp;
     use control::collision::Scene;
     use control::reach::{assess_dual, ReachConfig};
     use nalgebra::{Isometry3, Vector3};
 
-    /// A database-like template: a box mesh and cloud, identity warp.
-    fn box_template() -> Template {
+    /// A database-like template: dining:0 mesh and a 400-point surface cloud, no grasps.
+    fn dining_template() -> Template {
         let mesh = geometry::chair::Chair::generate(geometry::chair::ChairKind::Dining, 0).mesh();
         let cloud = geometry::sampling::sample_surface(&mesh, 400, 3);
         Template {
@@ -443,7 +442,7 @@ mod tests {
         };
         let scene = Scene::ur10_cell(None);
         let cfg = ReachConfig::default();
-        let grasps = [(1, 5), (2, 6)]
+        let grasps: Vec<DetectedGrasp> = [(1, 5), (2, 6)]
             .iter()
             .enumerate()
             .map(|(k, &(i, j))| {
@@ -452,30 +451,12 @@ mod tests {
                 DetectedGrasp { score: g.q + reach.q_reach, grasp: g, template_rank: k, reach: Some(reach) }
             })
             .collect();
-        DetectResult {
-            template: t.name.clone(),
-            template_index: 0,
-            scores: vec![],
-            registration: RegistrationReport {
-                iterations: 3,
-                sigma2: 0.0,
-                sigma2_m2: 0.0,
-                seconds: 0.0,
-                status: perception::registration::CpdStatus::Converged,
-                visible_points: 1,
-                template_points: 1,
-                residual: 0.0,
-                fit: 0.0,
-                coverage: 1.0,
-                confidence: 1.0,
-                accepted: true,
-            },
-            grasps,
-            dropped: DropCounts::default(),
-            warped_cloud: t.cloud.points.clone(),
-            reconstruction: geometry::TriMesh { vertices: t.mesh.vertices.clone(), triangles: t.mesh.triangles.clone() },
-            seconds: DetectSeconds::default(),
-        }
+        // a real (cheap) detection for everything but the grasps: the template
+        // registered onto its own surface cloud, no database grasps
+        let mut r = detect(std::slice::from_ref(t), &t.cloud.points, &DetectParams::default()).unwrap();
+        assert!(r.registration.accepted, "{:?}", r.registration);
+        r.grasps = grasps;
+        r
     }
 
     /// The set goes through the wire format and control's reader unchanged: same
@@ -484,7 +465,7 @@ mod tests {
     #[test]
     fn grasp_set_round_trips_through_lcm_and_controls_reader() {
         use lcmtypes::Message;
-        let t = box_template();
+        let t = dining_template();
         let r = result(&t);
         let p = DetectParams::default();
         let set = grasp_set_msg(&r, &t, &p, 0.004, 77).unwrap();
@@ -496,11 +477,9 @@ mod tests {
             let reach = g.reach.as_ref().unwrap();
             assert_eq!(named, [Some(reach.grasps[0].arm), Some(reach.grasps[1].arm)]);
             assert_ne!(named[0], named[1], "one grasp per arm");
-            for i in 0..2 {
-                let a = &g.grasp.arms[i];
-                assert!((poses[i].translation.vector - a.X_WG.translation.vector).norm() < 1e-12);
-                assert!(poses[i].rotation.angle_to(&a.X_WG.rotation) < 1e-9);
-                let m = &msg.arms[i];
+            for ((pose, a), m) in poses.iter().zip(&g.grasp.arms).zip(&msg.arms) {
+                assert!((pose.translation.vector - a.X_WG.translation.vector).norm() < 1e-12);
+                assert!(pose.rotation.angle_to(&a.X_WG.rotation) < 1e-9);
                 assert_eq!(m.num_contacts, 2);
                 assert_eq!(m.contacts[0].finger, lcmtypes::Contact::FINGER_RIGHT);
                 assert_eq!(m.contacts[1].finger, lcmtypes::Contact::FINGER_LEFT);
@@ -548,11 +527,13 @@ mod tests {
         assert_eq!(registration_rms(&[], &w), 0.0);
     }
 
-    fn node(templates: Vec<Template>) -> (Lcm, GraspingNode, Arc<Mutex<Vec<lcmtypes::EpisodeStatus>>>, Arc<Mutex<usize>>) {
+    type Statuses = Arc<Mutex<Vec<lcmtypes::EpisodeStatus>>>;
+
+    fn node(templates: Vec<Template>) -> (Lcm, GraspingNode, Statuses, Arc<Mutex<usize>>) {
         let mut lcm = Lcm::new("memq://").unwrap();
         let config = GraspingConfig { prefix: "GUNIT_".into(), params: DetectParams::default() };
         let node = GraspingNode::new(&mut lcm, templates, config).unwrap();
-        let statuses: Arc<Mutex<Vec<lcmtypes::EpisodeStatus>>> = Arc::default();
+        let statuses: Statuses = Arc::default();
         let s = Arc::clone(&statuses);
         lcm.subscribe::<lcmtypes::EpisodeStatus, _>("GUNIT_CHAIRLIFT_EPISODE_STATUS", move |_, m| s.lock().unwrap().push(m)).unwrap();
         let sets: Arc<Mutex<usize>> = Arc::default();
@@ -597,7 +578,7 @@ mod tests {
 
     #[test]
     fn a_refused_fit_is_a_failure_without_grasps() {
-        let t = box_template();
+        let t = dining_template();
         let mut r = result(&t);
         assert!(refusal(&r).is_none());
         r.registration.accepted = false;

@@ -145,13 +145,11 @@ fn segmented_chair_over_memq_gets_the_offline_detection() {
         assert_eq!((msg.q, msg.v1, msg.epsilon, msg.reachable), (g.grasp.q, g.grasp.v1, g.grasp.epsilon, g.reachable()));
         assert!(previous_reachable || !msg.reachable, "reachable grasps first");
         previous_reachable = msg.reachable;
-        let arms = g.arms();
-        for i in 0..2 {
-            let a = &g.grasp.arms[i];
+        for ((m, a), arm) in msg.arms.iter().zip(&g.grasp.arms).zip(g.arms()) {
             let t = a.X_WG.translation.vector;
-            assert_eq!(msg.arms[i].position, [t.x, t.y, t.z], "TCP of the same grasp, bit for bit");
-            assert_eq!(msg.arms[i].arm, arms[i].unwrap().name());
-            assert_eq!(msg.arms[i].contacts[0].position, [a.contacts[0].p.x, a.contacts[0].p.y, a.contacts[0].p.z]);
+            assert_eq!(m.position, [t.x, t.y, t.z], "TCP of the same grasp, bit for bit");
+            assert_eq!(m.arm, arm.unwrap().name());
+            assert_eq!(m.contacts[0].position, [a.contacts[0].p.x, a.contacts[0].p.y, a.contacts[0].p.z]);
         }
     }
     let best = &set.grasps[0];
@@ -160,8 +158,8 @@ fn segmented_chair_over_memq_gets_the_offline_detection() {
     let names = named.map(|a| a.map(|a| a.name()));
     assert_eq!(names, [Some(best.arms[0].arm.as_str()), Some(best.arms[1].arm.as_str())], "control reads the arms as named");
     assert!(matches!(names, [Some("a"), Some("b")] | [Some("b"), Some("a")]), "one grasp per arm: {names:?}");
-    for i in 0..2 {
-        assert!((poses[i].translation.vector - offline.grasps[0].grasp.arms[i].X_WG.translation.vector).norm() == 0.0);
+    for (x, a) in poses.iter().zip(&offline.grasps[0].grasp.arms) {
+        assert_eq!(x.translation.vector, a.X_WG.translation.vector, "control reads the offline first grasp's TCPs");
     }
 
     let st = &seen.detect_statuses;

@@ -73,3 +73,52 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     eprintln!("{PROCESS_NAME}: stopped after {} grasp sets ({} failures, {} bad messages)", s.grasp_sets, s.failures, s.bad_messages);
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(db: PathBuf) -> RunArgs {
+        RunArgs { db, lcm_url: Some("memq://".into()), channel_prefix: None, seed: 0, clouds: 1, json: false }
+    }
+
+    /// Bad input stops the process before it serves, with one error naming the input.
+    #[test]
+    fn bad_input_is_refused_before_serving() {
+        let dir = std::env::temp_dir().join(format!("grasping-run-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let msg = |a: &RunArgs| format!("{:#}", run(a).unwrap_err());
+        let missing = msg(&args(dir.join("missing.db")));
+        assert!(missing.starts_with("--db") && missing.contains("missing.db"), "{missing}");
+        let empty = dir.join("empty.db");
+        crate::database::save(&empty, &[]).unwrap();
+        let e = msg(&args(empty.clone()));
+        assert!(e.contains("no template") && e.contains("empty.db"), "{e}");
+        // a real database, but a bad prefix or a URL that would leave the host
+        let mesh = geometry::chair::Chair::generate(geometry::chair::ChairKind::Stool, 0).mesh();
+        let cloud = geometry::sampling::sample_surface(&mesh, 50, 1);
+        let t = crate::database::Template {
+            name: "stool:0".into(),
+            source: "stool:0".into(),
+            mesh: crate::database::StoredMesh { vertices: mesh.vertices.clone(), triangles: mesh.triangles.clone() },
+            cloud: crate::database::StoredCloud { points: cloud.points.clone(), normals: cloud.normals.clone().unwrap() },
+            gripper: crate::gripper::GripperParams::robotiq_2f140(),
+            contact_model: crate::analysis::ContactModel { mu: 0.8, com: nalgebra::Point3::new(0.0, 0.0, 0.3), r: 0.5 },
+            sampler: Default::default(),
+            synthesis: Default::default(),
+            counts: Default::default(),
+            seed: 0,
+            grasps: vec![],
+        };
+        let db = dir.join("one.db");
+        crate::database::save(&db, &[t]).unwrap();
+        let mut a = args(db.clone());
+        a.channel_prefix = Some("HAS SPACE".into());
+        assert!(msg(&a).starts_with("--channel-prefix"), "{}", msg(&a));
+        let mut a = args(db);
+        a.lcm_url = Some("udpm://239.255.76.67:7667?ttl=1".into());
+        let e = msg(&a);
+        assert!(e.contains("LCM") && e.contains("ttl"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
