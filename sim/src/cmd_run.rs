@@ -260,8 +260,13 @@ fn watch(lcm: &mut Lcm, prefix: &str, episode_id: &str) -> Result<Seen> {
     let s = Arc::clone(&seen);
     let own = episode_id.to_string();
     lcm.subscribe::<EpisodeStatus, _>(&channel(prefix, channels::EPISODE_STATUS), move |_, m| {
-        if m.episode_id != own && m.stage == EpisodeStatus::STAGE_SEGMENT {
-            push(&s, MonitorEvent::SegmentStatus { ok: m.outcome != EpisodeStatus::OUTCOME_FAILURE, reason: m.reason })
+        let ok = m.outcome != EpisodeStatus::OUTCOME_FAILURE;
+        if m.episode_id != own {
+            match m.stage {
+                EpisodeStatus::STAGE_SEGMENT => push(&s, MonitorEvent::SegmentStatus { ok, reason: m.reason }),
+                EpisodeStatus::STAGE_DETECT => push(&s, MonitorEvent::DetectStatus { ok, reason: m.reason }),
+                _ => {}
+            }
         }
     })?;
     let s = Arc::clone(&seen);

@@ -9,7 +9,7 @@
 //! | `wait` | a heartbeat of every process in `wait_for` arrived | 30 |
 //! | `sense` | the first depth frame pair is out | 10 |
 //! | `segment` | a `CHAIRLIFT_CLOUD_CHAIR` arrived (perception's SEGMENT failures are kept for the reason) | 30 |
-//! | `detect` | a `CHAIRLIFT_GRASPS` set arrived; an empty one fails | 30 |
+//! | `detect` | a `CHAIRLIFT_GRASPS` set arrived; an empty one, or a DETECT status with outcome FAILURE, fails | 30 |
 //! | `plan` | the controller's `CHAIRLIFT_GRASP_SELECTED` arrived | 30 |
 //! | `approach` | a gripper CLOSE command arrived | 60 |
 //! | `grasp` | both grippers report an object (a gripper closed on nothing fails) | 30 |
@@ -145,6 +145,9 @@ pub enum MonitorEvent {
     FramesPublished { pairs: u64 },
     /// Perception's `episode_status_t` of stage SEGMENT.
     SegmentStatus { ok: bool, reason: String },
+    /// Grasp detection's `episode_status_t` of stage DETECT (a failure means no
+    /// grasp set will come for this cloud).
+    DetectStatus { ok: bool, reason: String },
     Cloud { points: usize },
     Grasps { template: String, count: usize },
     GraspSelected { q: f64 },
@@ -205,6 +208,7 @@ struct Facts {
     cloud: Option<usize>,
     segment_failure: Option<String>,
     grasps: Option<(String, usize)>,
+    detect_failure: Option<String>,
     selected: Option<f64>,
     pairs: u64,
     hold_seen: bool,
@@ -271,6 +275,11 @@ impl EpisodeMonitor {
             MonitorEvent::SegmentStatus { ok, reason } => {
                 if !ok {
                     f.segment_failure = Some(reason.clone());
+                }
+            }
+            MonitorEvent::DetectStatus { ok, reason } => {
+                if !ok {
+                    f.detect_failure.get_or_insert(reason.clone());
                 }
             }
             MonitorEvent::Cloud { points } => {
@@ -389,13 +398,12 @@ impl EpisodeMonitor {
             }
             Stage::Sense => (f.frames > 0).then(|| Ok(format!("{} depth frame pair{} published", f.frames, if f.frames == 1 { "" } else { "s" }))),
             Stage::Segment => f.cloud.map(|n| Ok(format!("chair cloud, {n} points"))),
-            Stage::Detect => f.grasps.as_ref().map(|(t, n)| {
-                if *n == 0 {
-                    Err(format!("empty grasp set (template {t})"))
-                } else {
-                    Ok(format!("template {t}, {n} grasps"))
-                }
-            }),
+            Stage::Detect => match (&f.grasps, &f.detect_failure) {
+                (Some((t, 0)), _) => Some(Err(format!("empty grasp set (template {t})"))),
+                (Some((t, n)), _) => Some(Ok(format!("template {t}, {n} grasps"))),
+                (None, Some(r)) => Some(Err(r.clone())),
+                (None, None) => None,
+            },
             Stage::Plan => f.selected.map(|q| Ok(format!("grasp selected (q {q:.3})"))),
             Stage::Approach => f.close.iter().any(|c| *c).then(|| {
                 let t = f.sim_time - f.approach_sim_start.unwrap_or(0.0);
@@ -587,6 +595,8 @@ mod tests {
             }
         };
         assert_eq!(run(Stage::Detect, &[MonitorEvent::Grasps { template: "stool:0".into(), count: 0 }]), "detect: empty grasp set (template stool:0)");
+        let refused = MonitorEvent::DetectStatus { ok: false, reason: "no template fits".into() };
+        assert_eq!(run(Stage::Detect, &[MonitorEvent::DetectStatus { ok: true, reason: String::new() }, refused]), "detect: no template fits");
         let closed = [MonitorEvent::GripperCommand { arm: 0, close: true }, robot(1.0, [false, false], [false, true], 0.0, 0.0)];
         // arm b's gripper is closed on nothing but was never told to close: not its failure yet
         let mut m = EpisodeMonitor::new(cfg(), 0.0);
