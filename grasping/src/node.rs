@@ -542,7 +542,7 @@ mod tests {
         (lcm, node, statuses, sets)
     }
 
-    /// Garbage, a foreign type and a camera-frame cloud are logged and skipped; an
+    /// Garbage, a foreign type, a camera-frame and a truncated cloud are logged and skipped; an
     /// empty cloud and an empty database are FAILURE statuses with the reason and
     /// no grasp set; the node keeps serving and sends its heartbeat.
     #[test]
@@ -553,8 +553,10 @@ mod tests {
         lcm.publish_raw("GUNIT_CHAIRLIFT_CLOUD_CHAIR", &lcmtypes::Heartbeat::default().encode()).unwrap();
         let cam = lcmtypes::PointCloud { frame: "cam0".into(), num_points: 1, points: vec![[0.0; 3]], ..Default::default() };
         lcm.publish("GUNIT_CHAIRLIFT_CLOUD_CHAIR", &cam).unwrap();
+        let whole = lcmtypes::PointCloud { frame: "world".into(), num_points: 2, points: vec![[0.0; 3]; 2], ..Default::default() }.encode();
+        lcm.publish_raw("GUNIT_CHAIRLIFT_CLOUD_CHAIR", &whole[..whole.len() - 5]).unwrap(); // truncated
         node.step(&mut lcm, Duration::ZERO).unwrap();
-        assert_eq!(node.stats().bad_messages, 3);
+        assert_eq!(node.stats().bad_messages, 4);
         assert!(node.last_error().unwrap().contains("GUNIT_CHAIRLIFT_CLOUD_CHAIR"), "{:?}", node.last_error());
         assert_eq!(node.stats().clouds, 0);
 
