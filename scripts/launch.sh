@@ -124,6 +124,12 @@ trap 'INTERRUPTED=1' INT TERM
 
 echo "launch: ${MESH:-$CHAIR} on $URL, logs in $OUT/logs" >&2
 start chairlift-record "$BIN/chairlift-record" "$OUT/episode.mcap" --url "$URL"
+# the recorder sends no heartbeat: wait for its "recording" line so it misses nothing
+for _ in $(seq 50); do
+  grep -q "recording" "$OUT/logs/chairlift-record.log" 2> /dev/null && break
+  alive "${PID[chairlift-record]}" || break
+  sleep 0.1
+done
 start chairlift-perception "$BIN/chairlift-perception" run --lcm-url "$URL"
 start chairlift-grasping "$BIN/chairlift-grasping" run --db "$DB" --lcm-url "$URL"
 # --clock robot: one setpoint per pair of joint states, the simulator's lockstep clock
