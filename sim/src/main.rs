@@ -5,7 +5,9 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod cmd_bench;
 mod cmd_chair;
+mod cmd_episode;
 mod cmd_physics_bench;
 mod cmd_render;
 mod cmd_run;
@@ -27,6 +29,18 @@ enum Command {
     PhysicsBench(cmd_physics_bench::Args),
     /// The simulator on LCM: depth frames; --physics: the arms and grippers like real hardware; --episode: one judged episode (exit 0 lifted, 1 not, 2 error).
     Run(cmd_run::Args),
+    /// One grasp-and-lift episode in one process: sense, segment, detect, plan, execute in Bullet, verdict (exit 0 only if lifted).
+    Episode(cmd_episode::Args),
+    /// The lift benchmark: an episode per chair (procedural of every kind, plus a mesh directory), rows and a summary.
+    Bench(cmd_bench::Args),
+}
+
+/// Commands whose success is not just "no error" (an episode that did not lift exits 1).
+fn exit(result: anyhow::Result<ExitCode>) -> ExitCode {
+    result.unwrap_or_else(|e| {
+        eprintln!("chairlift-sim: error: {e:#}");
+        ExitCode::from(2)
+    })
 }
 
 fn main() -> ExitCode {

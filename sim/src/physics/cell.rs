@@ -249,6 +249,14 @@ impl RobotCell {
         self.world.link_pose(&a.mb, Some(a.links.gripper.palm))
     }
 
+    /// Take `t` as the end of grasping if the grippers never both reported an
+    /// object (slip is measured from here).
+    pub fn mark_grasped(&mut self, t: f64) {
+        if self.grasped_at.is_none() {
+            self.record.t_grasped = t;
+        }
+    }
+
     /// When both grippers first reported an object (s), if they did.
     pub fn grasped_at(&self) -> Option<f64> {
         self.grasped_at

@@ -1,0 +1,123 @@
+//! `chairlift-sim bench --chairs procedural:N [--mesh-dir D] --db DB [--seed S] [--json]`:
+//! one episode per chair (N procedural chairs of every kind, then every mesh in
+//! D), one row each (chair, chosen template, detected, reachable, lifted, reason,
+//! seconds per stage) and a summary (success rate overall and per kind, median
+//! detection latency). Without `--json` the table is printed as Markdown, the
+//! form the README shows. A progress bar on a terminal.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use sim::episode::bench::{bench, mesh_chairs, procedural_chairs, BenchReport};
+use sim::episode::EpisodeConfig;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Procedural chairs: `procedural:N` (N chairs, the kinds in turn, seeds never used by a template).
+    #[arg(long, default_value = "procedural:40")]
+    pub chairs: String,
+    /// Also run every OBJ/STL/PLY chair mesh in this directory (e.g. ../shared/chairs).
+    #[arg(long)]
+    pub mesh_dir: Option<PathBuf>,
+    /// Grasp database (`chairlift-grasping build-db`, one template per kind).
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Seeds the chairs, the camera noise and the registration.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Chair mass (kg).
+    #[arg(long, default_value_t = 6.0)]
+    pub mass: f64,
+    /// Print rows and summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_chairs(s: &str) -> Result<usize> {
+    let Some(n) = s.strip_prefix("procedural:") else { bail!("--chairs {s}: expected procedural:N") };
+    let n: usize = n.parse().with_context(|| format!("--chairs {s}: N must be a count"))?;
+    if n > 10_000 {
+        bail!("--chairs {s}: at most 10000 chairs");
+    }
+    Ok(n)
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+pub fn markdown(r: &BenchReport) -> String {
+    let mut s = String::new();
+    s.push_str("| chair | template | fit (mm) | detected | reachable | lifted | reason | detect+plan (s) | episode (s) |\n");
+    s.push_str("|---|---|---:|:-:|:-:|:-:|---|---:|---:|\n");
+    let yn = |b: bool| if b { "yes" } else { "no" };
+    for row in &r.rows {
+        let chair = std::path::Path::new(&row.chair).file_name().map_or(row.chair.clone(), |f| f.to_string_lossy().into_owned());
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1} |\n",
+            chair,
+            row.template.as_deref().unwrap_or("-"),
+            opt(row.fit.map(|f| f * 1000.0), 1),
+            yn(row.detected),
+            yn(row.reachable),
+            yn(row.lifted),
+            if row.lifted { String::new() } else { row.reason.replace('|', "/") },
+            opt(row.seconds.detection, 2),
+            row.seconds.total,
+        ));
+    }
+    let m = &r.summary;
+    s.push_str(&format!(
+        "\n**{} of {} chairs lifted ({:.0} %)**{}; detected {}, reachable {}; median detection (cloud to chosen grasp) {} s, max {} s; median episode {} s.\n\n",
+        m.lifted,
+        m.chairs,
+        100.0 * m.success_rate,
+        m.procedural_success_rate.map_or(String::new(), |p| format!(", procedural {:.0} %", 100.0 * p)),
+        m.detected,
+        m.reachable,
+        opt(m.median_detection_seconds, 2),
+        opt(m.max_detection_seconds, 2),
+        opt(m.median_episode_seconds, 1),
+    ));
+    s.push_str("| kind | chairs | detected | lifted | success |\n|---|---:|---:|---:|---:|\n");
+    for (k, v) in &m.per_kind {
+        s.push_str(&format!("| {k} | {} | {} | {} | {:.0} % |\n", v.chairs, v.detected, v.lifted, 100.0 * v.success_rate));
+    }
+    if !m.failures.is_empty() {
+        let f: Vec<String> = m.failures.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        s.push_str(&format!("\nFailures by stage: {}.\n", f.join(", ")));
+    }
+    s
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    super::cmd_episode::check_mass(a.mass)?;
+    let n = parse_chairs(&a.chairs)?;
+    let mut chairs = procedural_chairs(n, a.seed);
+    if let Some(dir) = &a.mesh_dir {
+        chairs.extend(mesh_chairs(dir).with_context(|| format!("--mesh-dir {}", dir.display()))?);
+    }
+    if chairs.is_empty() {
+        bail!("no chairs: --chairs procedural:0 and no --mesh-dir");
+    }
+    let templates = grasping::database::load(&a.db).with_context(|| format!("--db {}", a.db.display()))?;
+    let cfg = EpisodeConfig { seed: a.seed, ..Default::default() };
+    let bar = indicatif::ProgressBar::new(chairs.len() as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} chairs, {elapsed} {msg}").expect("template"));
+    let mut lifted = 0;
+    let report = bench(&chairs, &templates, &cfg, a.mass, |_, row| {
+        lifted += row.lifted as usize;
+        bar.set_message(format!("{lifted} lifted, last {} {}", row.chair, if row.lifted { "lifted" } else { "failed" }));
+        bar.inc(1);
+    })
+    .context("physics")?;
+    bar.finish_and_clear();
+    if a.json {
+        writeln!(std::io::stdout(), "{}", serde_json::to_string_pretty(&report)?).context("writing JSON to stdout")?;
+    } else {
+        write!(std::io::stdout(), "{}", markdown(&report)).context("writing the table to stdout")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,122 @@
+//! `chairlift-sim episode (--chair K:S | --mesh F) --db DB [--seed S] [--json] [--out-dir D]`:
+//! one grasp-and-lift episode in one process (sense → segment → detect → plan →
+//! execute in Bullet → verdict). JSON keys: `lifted reason seconds` and the
+//! verdict's numbers (DESIGN.md §6), plus the stage that failed, the template,
+//! the registration and the chosen grasp. `--out-dir` writes `episode.json`,
+//! `scene.png` (both depth frames), `detect.png` (the registered template on the
+//! reconstruction with the chosen grasp first) and `lift.png` (the chair in the
+//! arms at the end). Exit status 0 only if the chair was lifted.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use sim::episode::{run_episode, ChairSource, EpisodeConfig, WorldChair};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Procedural chair KIND:SEED (dining, ladder, armchair, desk, arched, stool).
+    #[arg(long, conflicts_with = "mesh", required_unless_present = "mesh")]
+    pub chair: Option<geometry::ChairSpec>,
+    /// Chair mesh (OBJ, STL, PLY; metres, z up, facing +x), put on the floor at the origin.
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
+    /// Grasp database (`chairlift-grasping build-db`).
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Seeds the camera noise and the registration.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Chair mass (kg).
+    #[arg(long, default_value_t = 6.0)]
+    pub mass: f64,
+    /// Write episode.json and the pictures here.
+    #[arg(long)]
+    pub out_dir: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn source(chair: &Option<geometry::ChairSpec>, mesh: &Option<PathBuf>) -> Result<ChairSource> {
+    match (chair, mesh) {
+        (Some(s), None) => Ok(ChairSource::Procedural(*s)),
+        (None, Some(p)) => Ok(ChairSource::Mesh(p.clone())),
+        _ => bail!("give exactly one of --chair KIND:SEED or --mesh FILE"),
+    }
+}
+
+pub fn check_mass(mass: f64) -> Result<()> {
+    if !(mass.is_finite() && mass > 0.0 && mass <= 50.0) {
+        bail!("--mass {mass}: must be in (0, 50] kg");
+    }
+    Ok(())
+}
+
+fn write_pictures(dir: &Path, chair: &WorldChair, templates: &[grasping::database::Template], ep: &sim::episode::Episode, cfg: &EpisodeConfig) -> Result<()> {
+    // scene: both depth frames as the cameras saw them
+    let scene = sim::scene::Scene::new(&chair.mesh).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cams = sim::camera::render_scene(&scene, &cfg.camera, &sim::scene::default_camera_poses(), sim::node::frame_seed(cfg.seed, 0));
+    let frames: Vec<_> = cams.iter().map(|c| &c.depth).collect();
+    sim::camera::preview::side_by_side(&frames, cfg.camera.min_depth, cfg.camera.max_depth)
+        .save(dir.join("scene.png"))
+        .with_context(|| format!("writing {}", dir.join("scene.png").display()))?;
+    let a = &ep.artifacts;
+    if let Some(r) = &a.detect {
+        let mut shown = templates[r.template_index].clone();
+        shown.name = format!("{} registered onto {}", shown.name, chair.name);
+        shown.mesh = grasping::database::StoredMesh { vertices: r.reconstruction.vertices.clone(), triangles: r.reconstruction.triangles.clone() };
+        shown.cloud.points = r.warped_cloud.clone();
+        // the chosen grasp first, then the rest of the ranking
+        shown.grasps = a.chosen.iter().map(|g| g.grasp.clone()).chain(r.grasps.iter().map(|g| g.grasp.clone())).collect();
+        grasping::picture::render_template_png(&shown, if a.chosen.is_some() { 1 } else { 3 }, &dir.join("detect.png")).map_err(anyhow::Error::msg)?;
+    }
+    if let Some(exec) = &a.execution {
+        sim::episode::picture::write_lift_png(&chair.mesh, &chair.body, exec, &dir.join("lift.png")).map_err(anyhow::Error::msg)?;
+    }
+    Ok(())
+}
+
+fn line(r: &sim::episode::EpisodeReport) -> String {
+    let s = &r.seconds;
+    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
+    format!(
+        "{}: {} (template {}, {} grasps, {} reachable); sense {} s, segment {} s, detect {} s, plan {} s, execute {} s; lift height {:.3} m, tilt {:.1} deg{}",
+        r.chair,
+        if r.lifted { "LIFTED".to_string() } else { format!("not lifted — {}", r.reason) },
+        r.template.as_deref().unwrap_or("-"),
+        r.grasps_transferred,
+        r.grasps_reachable,
+        f(s.sense),
+        f(s.segment),
+        f(s.detect),
+        f(s.plan),
+        f(s.execute),
+        r.lift_height,
+        r.tilt_deg,
+        r.real_time_factor.map_or(String::new(), |x| format!(", physics {x:.1}x real time")),
+    )
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    check_mass(a.mass)?;
+    let source = source(&a.chair, &a.mesh)?;
+    let templates = grasping::database::load(&a.db).with_context(|| format!("--db {}", a.db.display()))?;
+    let chair = WorldChair::load(&source, a.mass)?;
+    let cfg = EpisodeConfig { seed: a.seed, ..Default::default() };
+    let ep = run_episode(&chair, &templates, &cfg).context("physics")?;
+    if let Some(dir) = &a.out_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("--out-dir {}", dir.display()))?;
+        write_pictures(dir, &chair, &templates, &ep, &cfg)?;
+        let tmp = dir.join(".episode.json.tmp");
+        std::fs::write(&tmp, serde_json::to_string_pretty(&ep.report)?).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, dir.join("episode.json"))?;
+    }
+    if a.json {
+        writeln!(std::io::stdout(), "{}", serde_json::to_string_pretty(&ep.report)?).context("writing JSON to stdout")?;
+    } else {
+        println!("{}", line(&ep.report));
+    }
+    Ok(if ep.report.lifted { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

@@ -1,0 +1,258 @@
+//! The lift benchmark: one episode per chair, a row each and a summary.
+//!
+//! Procedural chairs cycle through every kind with seeds the database templates
+//! (seed 0) do not use; mesh chairs are every OBJ/STL/PLY file of a directory.
+//! Episodes run one after the other, so the per-stage seconds are not disturbed
+//! by a neighbour.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use geometry::{ChairKind, ChairSpec};
+use grasping::database::Template;
+use serde::Serialize;
+
+use super::chair::{ChairSource, WorldChair};
+use super::runner::{run_episode, EpisodeConfig, EpisodeReport, StageSeconds};
+
+/// A chair to run, by name.
+pub type BenchChair = ChairSource;
+
+/// `n` procedural chairs: kinds in `ChairKind::ALL` order, chair i of the run with
+/// `seed` gets the generator seed `1000 * seed + i` (never a template's 0).
+pub fn procedural_chairs(n: usize, seed: u64) -> Vec<ChairSource> {
+    (0..n)
+        .map(|i| {
+            let kind = ChairKind::ALL[i % ChairKind::ALL.len()];
+            ChairSource::Procedural(ChairSpec { kind, seed: 1000 * seed + i as u64 })
+        })
+        .collect()
+}
+
+/// Every mesh file (obj, stl, ply) in `dir`, sorted by name.
+pub fn mesh_chairs(dir: &Path) -> std::io::Result<Vec<ChairSource>> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir)? {
+        let p = e?.path();
+        let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if p.is_file() && matches!(ext.as_deref(), Some("obj" | "stl" | "ply")) {
+            out.push(ChairSource::Mesh(p));
+        }
+    }
+    out.sort_by(|a, b| a.to_string().cmp(&b.to_string()));
+    Ok(out)
+}
+
+/// One row of the table.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub chair: String,
+    pub kind: String,
+    pub template: Option<String>,
+    pub fit: Option<f64>,
+    pub coverage: Option<f64>,
+    pub detected: bool,
+    pub reachable: bool,
+    pub lifted: bool,
+    pub failed_stage: Option<String>,
+    pub reason: String,
+    pub lift_height: f64,
+    pub tilt_deg: f64,
+    pub seconds: StageSeconds,
+}
+
+impl BenchRow {
+    pub fn from_report(r: &EpisodeReport) -> BenchRow {
+        BenchRow {
+            chair: r.chair.clone(),
+            kind: r.kind.clone(),
+            template: r.template.clone(),
+            fit: r.registration.as_ref().map(|x| x.fit),
+            coverage: r.registration.as_ref().map(|x| x.coverage),
+            detected: r.detected,
+            reachable: r.reachable,
+            lifted: r.lifted,
+            failed_stage: r.failed_stage.map(|s| s.name().to_string()),
+            reason: r.reason.clone(),
+            lift_height: r.lift_height,
+            tilt_deg: r.tilt_deg,
+            seconds: r.seconds,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct KindSummary {
+    pub chairs: usize,
+    pub detected: usize,
+    pub lifted: usize,
+    pub success_rate: f64,
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct BenchSummary {
+    pub chairs: usize,
+    pub detected: usize,
+    pub reachable: usize,
+    pub lifted: usize,
+    pub success_rate: f64,
+    /// Procedural chairs only.
+    pub procedural_success_rate: Option<f64>,
+    pub per_kind: BTreeMap<String, KindSummary>,
+    /// Median of detect + plan (cloud to chosen grasp) over the chairs that got there (s).
+    pub median_detection_seconds: Option<f64>,
+    pub max_detection_seconds: Option<f64>,
+    pub median_episode_seconds: Option<f64>,
+    /// Failures per stage.
+    pub failures: BTreeMap<String, usize>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub rows: Vec<BenchRow>,
+    pub summary: BenchSummary,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+}
+
+fn rate(k: usize, n: usize) -> f64 {
+    if n == 0 {
+        0.0
+    } else {
+        k as f64 / n as f64
+    }
+}
+
+/// The summary of a set of rows.
+pub fn summarise(rows: &[BenchRow]) -> BenchSummary {
+    let mut per_kind: BTreeMap<String, KindSummary> = BTreeMap::new();
+    let mut failures: BTreeMap<String, usize> = BTreeMap::new();
+    for r in rows {
+        let k = per_kind.entry(r.kind.clone()).or_insert(KindSummary { chairs: 0, detected: 0, lifted: 0, success_rate: 0.0 });
+        k.chairs += 1;
+        k.detected += r.detected as usize;
+        k.lifted += r.lifted as usize;
+        if let Some(s) = &r.failed_stage {
+            *failures.entry(s.clone()).or_default() += 1;
+        }
+    }
+    for k in per_kind.values_mut() {
+        k.success_rate = rate(k.lifted, k.chairs);
+    }
+    let procedural: Vec<&BenchRow> = rows.iter().filter(|r| r.kind != "mesh").collect();
+    let lifted = rows.iter().filter(|r| r.lifted).count();
+    let detection: Vec<f64> = rows.iter().filter_map(|r| r.seconds.detection).collect();
+    BenchSummary {
+        chairs: rows.len(),
+        detected: rows.iter().filter(|r| r.detected).count(),
+        reachable: rows.iter().filter(|r| r.reachable).count(),
+        lifted,
+        success_rate: rate(lifted, rows.len()),
+        procedural_success_rate: (!procedural.is_empty()).then(|| rate(procedural.iter().filter(|r| r.lifted).count(), procedural.len())),
+        per_kind,
+        max_detection_seconds: detection.iter().copied().reduce(f64::max),
+        median_detection_seconds: median(detection),
+        median_episode_seconds: median(rows.iter().map(|r| r.seconds.total).collect()),
+        failures,
+    }
+}
+
+/// Run every chair. `progress(i, row)` after each. A chair that cannot be loaded
+/// (broken mesh) is a row failed at stage "load"; a physics error aborts.
+pub fn bench(
+    chairs: &[ChairSource],
+    templates: &[Template],
+    cfg: &EpisodeConfig,
+    chair_mass: f64,
+    mut progress: impl FnMut(usize, &BenchRow),
+) -> Result<BenchReport, crate::physics::bullet::PhysicsError> {
+    let mut rows = Vec::with_capacity(chairs.len());
+    for (i, source) in chairs.iter().enumerate() {
+        let row = match WorldChair::load(source, chair_mass) {
+            Ok(chair) => BenchRow::from_report(&run_episode(&chair, templates, cfg)?.report),
+            Err(e) => BenchRow {
+                chair: source.to_string(),
+                kind: match source {
+                    ChairSource::Procedural(s) => s.kind.name().to_string(),
+                    ChairSource::Mesh(_) => "mesh".into(),
+                },
+                template: None,
+                fit: None,
+                coverage: None,
+                detected: false,
+                reachable: false,
+                lifted: false,
+                failed_stage: Some("load".into()),
+                reason: format!("load: {e}"),
+                lift_height: 0.0,
+                tilt_deg: 0.0,
+                seconds: StageSeconds::default(),
+            },
+        };
+        progress(i, &row);
+        rows.push(row);
+    }
+    let summary = summarise(&rows);
+    Ok(BenchReport { rows, summary })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn procedural_chairs_cycle_kinds_with_fresh_seeds() {
+        let c = procedural_chairs(13, 1);
+        assert_eq!(c.len(), 13);
+        let ChairSource::Procedural(s0) = &c[0] else { panic!() };
+        let ChairSource::Procedural(s6) = &c[6] else { panic!() };
+        assert_eq!((s0.kind, s0.seed), (ChairKind::ALL[0], 1000));
+        assert_eq!((s6.kind, s6.seed), (ChairKind::ALL[0], 1006));
+        assert!(c.iter().all(|x| matches!(x, ChairSource::Procedural(s) if s.seed != 0)));
+    }
+
+    fn row(kind: &str, lifted: bool, stage: Option<&str>, det: Option<f64>) -> BenchRow {
+        BenchRow {
+            chair: "c".into(),
+            kind: kind.into(),
+            template: None,
+            fit: None,
+            coverage: None,
+            detected: det.is_some(),
+            reachable: det.is_some(),
+            lifted,
+            failed_stage: stage.map(String::from),
+            reason: String::new(),
+            lift_height: 0.0,
+            tilt_deg: 0.0,
+            seconds: StageSeconds { detection: det, total: 1.0, ..Default::default() },
+        }
+    }
+
+    #[test]
+    fn summary_counts_rates_and_medians() {
+        let rows = vec![
+            row("dining", true, None, Some(0.4)),
+            row("dining", false, Some("verdict"), Some(0.6)),
+            row("stool", true, None, Some(0.2)),
+            row("mesh", false, Some("detect"), None),
+        ];
+        let s = summarise(&rows);
+        assert_eq!((s.chairs, s.lifted, s.detected), (4, 2, 3));
+        assert_eq!(s.success_rate, 0.5);
+        assert_eq!(s.procedural_success_rate, Some(2.0 / 3.0));
+        assert_eq!(s.per_kind["dining"].success_rate, 0.5);
+        assert_eq!(s.per_kind["stool"].lifted, 1);
+        assert_eq!(s.median_detection_seconds, Some(0.4));
+        assert_eq!(s.max_detection_seconds, Some(0.6));
+        assert_eq!(s.failures["verdict"], 1);
+        assert_eq!(s.failures["detect"], 1);
+    }
+}

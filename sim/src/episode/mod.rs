@@ -1,0 +1,33 @@
+//! One grasp-and-lift episode in one process, and the benchmark over many chairs.
+//!
+//! The stages are the ones of the process set (DESIGN.md §3 steps 8-14), called
+//! as plain functions in order, each timed, each able to end the episode with a
+//! reason:
+//!
+//! 1. `sense`: both simulated depth cameras render the chair on the floor
+//!    (frame 0 of the depth publisher's noise stream for the seed);
+//! 2. `segment`: perception's segmentation of the two views;
+//! 3. `detect`: template matching, registration, transfer, re-simulation and
+//!    reach ranking against the grasp database (grasping);
+//! 4. `plan`: the controller's planner on the ranked grasps, best first, until one
+//!    plans (home → pre-grasp → approach → close → lift), with the detected
+//!    reconstruction — not the true chair — as the obstacle;
+//! 5. `execute` ([`execute`]): the controller's stream core streams the plan into
+//!    the Bullet [`RobotCell`](crate::physics::cell::RobotCell) (true chair), the
+//!    grippers close on the plan's event, the lift runs, the cell holds;
+//! 6. `verdict`: [`judge`](crate::physics::verdict::judge) over the hold.
+//!
+//! Nothing in stages 1-5 sees the true chair except the cameras and the physics.
+//! [`bench`] runs an episode per chair and summarises.
+
+pub mod chair;
+pub mod execute;
+pub mod runner;
+pub mod bench;
+pub mod picture;
+pub mod robust;
+
+pub use bench::{bench, BenchChair, BenchReport, BenchRow, BenchSummary};
+pub use chair::{ChairSource, WorldChair};
+pub use execute::{execute, Execution};
+pub use runner::{run_episode, Artifacts, Episode, EpisodeConfig, EpisodeReport, Stage, StageSeconds};

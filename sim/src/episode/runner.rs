@@ -1,0 +1,321 @@
+//! One episode, stage by stage (see the module overview in `mod.rs`).
+//!
+//! Expected failures — nothing segmented, a refused registration, no grasp that
+//! plans, a chair that slips — are data: the report names the stage and the
+//! reason. Only a broken physics layer is an error.
+#![allow(non_snake_case)]
+
+use std::time::Instant;
+
+use control::collision::{ChairObstacle, Scene as ArmScene};
+use control::plan::{plan_dual, DualPlan, PlanConfig};
+use grasping::database::Template;
+use grasping::detect::{detect, DetectParams, DetectResult, DetectedGrasp, RegistrationReport};
+use nalgebra::Isometry3;
+use perception::segmentation::{segment, SegmentParams, View};
+use serde::Serialize;
+
+use super::chair::WorldChair;
+use super::execute::{execute, Execution, PhaseTimes};
+use super::robust::robust_order;
+use crate::camera::{render_scene, KinectModel};
+use crate::node::frame_seed;
+use crate::physics::bullet::PhysicsError;
+use crate::physics::lift::LiftConfig;
+use crate::physics::verdict::{Verdict, VerdictParams};
+use crate::scene::{default_camera_poses, Scene};
+
+/// The stages, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Sense,
+    Segment,
+    Detect,
+    Plan,
+    Execute,
+    Verdict,
+}
+
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Sense => "sense",
+            Stage::Segment => "segment",
+            Stage::Detect => "detect",
+            Stage::Plan => "plan",
+            Stage::Execute => "execute",
+            Stage::Verdict => "verdict",
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct EpisodeConfig {
+    /// Seeds the camera noise (frame 0 of the depth publisher's stream) and the
+    /// registration's random start.
+    pub seed: u64,
+    pub camera: KinectModel,
+    pub segment: SegmentParams,
+    pub detect: DetectParams,
+    pub plan: PlanConfig,
+    pub physics: LiftConfig,
+    pub verdict: VerdictParams,
+    /// Simulated time the cell holds the goal after the lift (s).
+    pub hold_s: f64,
+    /// Ranked grasps tried by the planner before giving up.
+    pub max_plan_attempts: usize,
+    /// Registration error a grasp must tolerate to be tried first (m, see `robust.rs`).
+    pub robust_shift: f64,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            seed: 1,
+            camera: KinectModel::default(),
+            segment: SegmentParams::default(),
+            detect: DetectParams::default(),
+            plan: PlanConfig::default(),
+            physics: LiftConfig::default(),
+            verdict: VerdictParams::default(),
+            hold_s: 2.5,
+            max_plan_attempts: 20,
+            robust_shift: 0.008,
+        }
+    }
+}
+
+/// Wall-clock seconds per stage (`None`: not reached).
+#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
+pub struct StageSeconds {
+    pub sense: Option<f64>,
+    pub segment: Option<f64>,
+    pub detect: Option<f64>,
+    pub plan: Option<f64>,
+    pub execute: Option<f64>,
+    /// Cloud to chosen grasp: detect + plan (the "detection latency").
+    pub detection: Option<f64>,
+    pub total: f64,
+}
+
+/// What an episode did; the JSON of `chairlift-sim episode`.
+#[derive(Debug, Clone, Serialize)]
+pub struct EpisodeReport {
+    pub chair: String,
+    /// Procedural kind, or "mesh".
+    pub kind: String,
+    pub seed: u64,
+    pub lifted: bool,
+    /// The stage that ended the episode (None: lifted).
+    pub failed_stage: Option<Stage>,
+    /// Why it failed ("" when lifted).
+    pub reason: String,
+    pub object_points: usize,
+    pub template: Option<String>,
+    pub registration: Option<RegistrationReport>,
+    /// The registration passed the confidence check and grasps were transferred.
+    pub detected: bool,
+    pub grasps_transferred: usize,
+    /// Transferred grasps both arms reach (detect's reach ranking).
+    pub grasps_reachable: usize,
+    /// Transferred grasps that tolerate `robust_shift` of registration error.
+    pub grasps_robust: usize,
+    pub reachable: bool,
+    /// Rank (in detect's list) of the grasp that was planned and executed.
+    pub chosen: Option<usize>,
+    pub plan_attempts: usize,
+    pub seconds: StageSeconds,
+    /// Simulated phase times of the execution.
+    pub phases: Option<PhaseTimes>,
+    pub real_time_factor: Option<f64>,
+    pub verdict: Option<Verdict>,
+    // the verdict's numbers at the top level (DESIGN.md §6 `episode` keys)
+    pub lift_height: f64,
+    pub tilt_deg: f64,
+    pub max_slip: f64,
+    pub peak_contact_force: f64,
+}
+
+/// What the stages produced, for pictures and tests.
+#[derive(Default)]
+pub struct Artifacts {
+    pub object: Option<geometry::PointCloud>,
+    pub detect: Option<DetectResult>,
+    pub chosen: Option<DetectedGrasp>,
+    pub plan: Option<DualPlan>,
+    pub execution: Option<Execution>,
+}
+
+pub struct Episode {
+    pub report: EpisodeReport,
+    pub artifacts: Artifacts,
+}
+
+fn timed<T>(slot: &mut Option<f64>, f: impl FnOnce() -> T) -> T {
+    let t = Instant::now();
+    let out = f();
+    *slot = Some(t.elapsed().as_secs_f64());
+    out
+}
+
+/// Stage `sense`: both cameras' views of the chair on the floor.
+pub fn sense(chair: &WorldChair, camera: &KinectModel, seed: u64) -> Result<Vec<View>, String> {
+    let scene = Scene::new(&chair.mesh).map_err(|e| e.to_string())?;
+    let mut views = Vec::new();
+    for c in render_scene(&scene, camera, &default_camera_poses(), frame_seed(seed, 0)) {
+        let X_WC = c.info.X_WC().map_err(|e| format!("camera {}: {e}", c.info.name))?;
+        views.push(View { name: c.info.name.clone(), X_WC, intrinsics: c.info.intrinsics, cloud: c.cloud });
+    }
+    Ok(views)
+}
+
+/// Stage `plan`: the first grasp of `order` (indices into the ranked grasps, at
+/// most `attempts`) that plans. Returns the rank, the plan and the number of
+/// grasps tried, or the first error.
+pub fn plan_ranked(result: &DetectResult, order: &[usize], cfg: &PlanConfig, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
+    let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
+    let scene = ArmScene::ur10_cell(Some(obstacle));
+    let mut first_error = None;
+    let mut tried = 0;
+    for &rank in order.iter().take(attempts) {
+        let g = &result.grasps[rank];
+        tried += 1;
+        let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
+        match plan_dual(&scene, &X_WT, g.arms(), cfg) {
+            Ok(plan) => return Ok((rank, plan, tried)),
+            Err(e) => {
+                first_error.get_or_insert_with(|| format!("grasp {rank}: {e}"));
+            }
+        }
+    }
+    Err((tried, first_error.unwrap_or_else(|| "no grasp to plan".into())))
+}
+
+/// Run one episode of `chair` against the database `templates`.
+pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig) -> Result<Episode, PhysicsError> {
+    let t_all = Instant::now();
+    let mut seconds = StageSeconds::default();
+    let mut report = EpisodeReport {
+        chair: chair.name.clone(),
+        kind: chair.kind.map_or("mesh".to_string(), |k| k.name().to_string()),
+        seed: cfg.seed,
+        lifted: false,
+        failed_stage: None,
+        reason: String::new(),
+        object_points: 0,
+        template: None,
+        registration: None,
+        detected: false,
+        grasps_transferred: 0,
+        grasps_reachable: 0,
+        grasps_robust: 0,
+        reachable: false,
+        chosen: None,
+        plan_attempts: 0,
+        seconds,
+        phases: None,
+        real_time_factor: None,
+        verdict: None,
+        lift_height: 0.0,
+        tilt_deg: 0.0,
+        max_slip: 0.0,
+        peak_contact_force: 0.0,
+    };
+    let mut art = Artifacts::default();
+    let finish = |mut report: EpisodeReport, mut seconds: StageSeconds, art: Artifacts, stage: Option<Stage>, reason: String| {
+        seconds.total = t_all.elapsed().as_secs_f64();
+        if let (Some(d), Some(p)) = (seconds.detect, seconds.plan) {
+            seconds.detection = Some(d + p);
+        }
+        report.seconds = seconds;
+        report.failed_stage = stage;
+        report.reason = match stage {
+            Some(s) => format!("{}: {reason}", s.name()),
+            None => String::new(),
+        };
+        Ok(Episode { report, artifacts: art })
+    };
+
+    // 1. sense
+    let views = match timed(&mut seconds.sense, || sense(chair, &cfg.camera, cfg.seed)) {
+        Ok(v) => v,
+        Err(e) => return finish(report, seconds, art, Some(Stage::Sense), e),
+    };
+    // 2. segment
+    let object = match timed(&mut seconds.segment, || segment(&views, &cfg.segment)) {
+        Ok(s) => s.object,
+        Err(e) => return finish(report, seconds, art, Some(Stage::Segment), e.to_string()),
+    };
+    report.object_points = object.points.len();
+    // 3. detect
+    let mut dp = cfg.detect.clone();
+    dp.cpd.seed = cfg.seed;
+    let detected = timed(&mut seconds.detect, || detect(templates, &object.points, &dp));
+    art.object = Some(object);
+    let result = match detected {
+        Ok(r) => r,
+        Err(e) => return finish(report, seconds, art, Some(Stage::Detect), e.to_string()),
+    };
+    report.template = Some(result.template.clone());
+    report.registration = Some(result.registration.clone());
+    report.grasps_transferred = result.grasps.len();
+    report.grasps_reachable = result.grasps.iter().filter(|g| g.reachable()).count();
+    report.reachable = report.grasps_reachable > 0;
+    let r = &result.registration;
+    if !r.accepted {
+        let why = format!(
+            "registration of template {} refused (fit {:.3} m, coverage {:.2}, confidence {:.2})",
+            result.template, r.fit, r.coverage, r.confidence
+        );
+        art.detect = Some(result);
+        return finish(report, seconds, art, Some(Stage::Detect), why);
+    }
+    if result.grasps.is_empty() {
+        art.detect = Some(result);
+        return finish(report, seconds, art, Some(Stage::Detect), "no transferred grasp closes on the reconstruction".into());
+    }
+    report.detected = true;
+    // 4. plan: grasps that tolerate the registration error first
+    let gripper = templates[result.template_index].gripper;
+    let planned = timed(&mut seconds.plan, || {
+        let (order, robust) = robust_order(&result.reconstruction, &gripper, &result.grasps, cfg.robust_shift);
+        (plan_ranked(&result, &order, &cfg.plan, cfg.max_plan_attempts), robust)
+    });
+    let (planned, robust) = planned;
+    report.grasps_robust = robust;
+    let (rank, plan) = match planned {
+        Ok((rank, plan, tried)) => {
+            report.plan_attempts = tried;
+            (rank, plan)
+        }
+        Err((tried, e)) => {
+            report.plan_attempts = tried;
+            art.detect = Some(result);
+            return finish(report, seconds, art, Some(Stage::Plan), format!("none of {tried} ranked grasps plans; first: {e}"));
+        }
+    };
+    report.chosen = Some(rank);
+    art.chosen = Some(result.grasps[rank].clone());
+    art.detect = Some(result);
+    // 5. execute, 6. verdict
+    let t = Instant::now();
+    let exec = execute(&chair.body, &plan, &cfg.physics, cfg.hold_s, &cfg.verdict)?;
+    seconds.execute = Some(t.elapsed().as_secs_f64());
+    art.plan = Some(plan);
+    let v = exec.verdict.clone();
+    report.phases = Some(exec.phases);
+    report.real_time_factor = Some(exec.real_time_factor());
+    report.lifted = v.lifted;
+    report.lift_height = v.lift_height;
+    report.tilt_deg = v.tilt_deg;
+    report.max_slip = v.slip.iter().flatten().copied().fold(0.0, f64::max);
+    report.peak_contact_force = v.peak_contact_force;
+    report.verdict = Some(v.clone());
+    art.execution = Some(exec);
+    if v.lifted {
+        finish(report, seconds, art, None, String::new())
+    } else {
+        finish(report, seconds, art, Some(Stage::Verdict), v.reason)
+    }
+}
