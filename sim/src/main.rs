@@ -51,6 +51,8 @@ fn main() -> ExitCode {
         Command::PhysicsBench(args) => cmd_physics_bench::run(args),
         // exit codes of its own: 0 lifted / done, 1 episode failed, 2 error
         Command::Run(args) => return cmd_run::main(args),
+        Command::Episode(args) => return exit(cmd_episode::run(args)),
+        Command::Bench(args) => return exit(cmd_bench::run(args)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
