@@ -408,8 +408,8 @@ impl RobotNode {
     /// Publishes both arms' joint and gripper states at the simulated clock.
     pub fn report(&mut self) -> Result<(), RobotNodeError> {
         let utime = self.sim_utime();
-        for g in 0..2 {
-            let arm = ARMS[g].to_string();
+        for (g, name) in ARMS.iter().enumerate() {
+            let arm = name.to_string();
             let j = self.cell.joint_state(g)?;
             let js = JointState { utime, arm: arm.clone(), position: j.position, velocity: j.velocity, effort: j.effort };
             self.publisher.publish(&self.state_channels[g], &js)?;
