@@ -556,6 +556,7 @@ mod tests {
         let whole = lcmtypes::PointCloud { frame: "world".into(), num_points: 2, points: vec![[0.0; 3]; 2], ..Default::default() }.encode();
         lcm.publish_raw("GUNIT_CHAIRLIFT_CLOUD_CHAIR", &whole[..whole.len() - 5]).unwrap(); // truncated
         node.step(&mut lcm, Duration::ZERO).unwrap();
+        assert_eq!(node.heartbeat.sent(), 1, "the first step sends a heartbeat");
         assert_eq!(node.stats().bad_messages, 4);
         assert!(node.last_error().unwrap().contains("GUNIT_CHAIRLIFT_CLOUD_CHAIR"), "{:?}", node.last_error());
         assert_eq!(node.stats().clouds, 0);
@@ -575,7 +576,6 @@ mod tests {
         assert!(st[1].reason.contains("no template"), "{}", st[1].reason);
         assert_eq!(*sets.lock().unwrap(), 0, "no grasp set on failure");
         assert_eq!((node.stats().clouds, node.stats().failures), (2, 2));
-        assert_eq!(node.heartbeat.sent(), 1, "first step sends, the next ones are within the period");
     }
 
     #[test]

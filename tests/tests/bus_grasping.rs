@@ -168,5 +168,7 @@ fn segmented_chair_over_memq_gets_the_offline_detection() {
     let names: Vec<&str> = st[0].stage_names.iter().map(String::as_str).collect();
     assert_eq!(names, STAGE_NAMES);
     assert!(st[0].stage_seconds.iter().all(|s| s.is_finite() && *s >= 0.0) && st[0].stage_seconds[3] > 0.0);
-    assert_eq!(seen.heartbeats.iter().filter(|h| h.process == PROCESS_NAME).count(), 1);
+    // about once a second (wall clock): at least the first step's, numbered from 0
+    let beats: Vec<i64> = seen.heartbeats.iter().filter(|h| h.process == PROCESS_NAME).map(|h| h.sequence).collect();
+    assert!(!beats.is_empty() && beats.iter().enumerate().all(|(k, s)| *s == k as i64), "{beats:?}");
 }
