@@ -3,15 +3,18 @@
 //! the ranked transferred dual grasps with their reachability.
 //!
 //! Steps, each a helper below:
-//! 1. [`match_template`]: every template is first moved horizontally onto the
-//!    observed footprint ([`footprint_shift`]), then its camera-facing points
+//! 1. [`match_template`]: every template is pre-aligned to the observation
+//!    ([`prealign`]: footprint centre, per-axis bounding-box scale, and the best
+//!    of `yaw_candidates` turns), then its camera-facing points
 //!    ([`perception::registration::visibility`]) are registered onto the cloud
-//!    by non-rigid CPD ([`register_visible`]; the hidden points follow the
-//!    fitted field, so a seat seen from above is not pulled down by its
-//!    underside). The template whose warped cloud leaves the least of the
-//!    observation unexplained wins (mean capped observed -> warped distance,
-//!    [`perception::registration::matching::score`]); coverage and residual
-//!    are the confidence (`accepted = false` refuses a bad fit).
+//!    by the coarse non-rigid CPD ([`register_visible`]; the hidden points
+//!    follow the fitted field, so a seat seen from above is not pulled down by
+//!    its underside). The template with the smallest symmetric Chamfer
+//!    criterion wins ([`perception::registration::matching::Criterion`]).
+//!    The winner alone is refined by a narrower CPD ([`refine_winner`], kept
+//!    only if it lowers the criterion). Confidence: the registered points'
+//!    distance to the observed surface ([`surfel_fit`]) and coverage;
+//!    `accepted = false` refuses a bad fit.
 //! 2. [`Warp`] F from the chosen template's points to their registered
 //!    positions; the reconstruction is the template mesh with its vertices
 //!    moved by F ([`warp_mesh`]).
@@ -60,14 +63,17 @@ pub const CAMERAS: [[f64; 3]; 2] = [[1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]];
 pub struct DetectParams {
     /// The coarse registration (wide kernel, nearly affine).
     pub cpd: CpdParams,
-    /// Refinement stages, each run from the previous stage's result (narrower kernels).
+    /// Refinement stages on the chosen template, each from the previous stage's result (narrower kernels).
     pub refine: Vec<CpdParams>,
     pub matching: MatchParams,
     /// Camera positions for the visibility mask; empty: register every template point.
     pub cameras: Vec<Point3<f64>>,
     /// A template point is visible when its normal faces a camera by more than this cosine.
     pub visible_min_cos: f64,
-    /// Largest mean warped-template -> observed distance (m) of an accepted fit.
+    /// Largest estimated surface fit ([`RegistrationReport::fit_surface`], m) of an
+    /// accepted detection. Default 0.016: the done-when bound of 15 mm on the true
+    /// surface plus the estimator's median bias (+1.2 mm), both measured by
+    /// `detect-bench` on 36 procedural detections (docs/perception.md).
     pub max_fit: f64,
     /// Move each template horizontally onto the observed footprint before CPD
     /// ([`footprint_shift`]); implied by `prealign_scale` and `yaw_candidates > 1`.
@@ -93,15 +99,15 @@ impl Default for DetectParams {
     fn default() -> Self {
         DetectParams {
             cpd: CpdParams::default(),
-            refine: Vec::new(),
+            refine: vec![default_refinement()],
             matching: MatchParams::default(),
             cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
             visible_min_cos: 0.05,
             center_footprint: true,
             prealign_scale: true,
             yaw_candidates: 4,
-            max_fit: 0.03,
-            warp_k: 10,
+            max_fit: 0.016,
+            warp_k: 30,
             warp_order: WarpOrder::Linear,
             alpha: 0.02,
             reach: Some(ReachConfig::default()),
@@ -144,12 +150,20 @@ pub struct RegistrationReport {
     pub residual: f64,
     /// Mean distance warped template -> observed (m).
     pub fit: f64,
+    /// The same for the registered (camera-facing) template points only: the
+    /// hidden ones (a seat's underside) lie a plate thickness from anything seen.
+    pub fit_visible: f64,
+    /// Mean distance of the registered template points to the observed surface
+    /// (m; [`surfel_fit`]): the estimate of the fit the confidence check uses.
+    pub fit_surface: f64,
     /// Share of observed points explained by the warped template.
     pub coverage: f64,
-    /// Confidence in [0, 1]: coverage, scaled down by how far residual and fit exceed their limits.
+    /// Confidence in [0, 1]: coverage, scaled down by how far fit_surface exceeds its limit.
     pub confidence: f64,
-    /// False: the fit is too poor to execute (coverage, residual or fit out of bounds).
+    /// False: the fit is too poor to execute (fit_surface above `max_fit` or coverage below the floor).
     pub accepted: bool,
+    /// Refinement stages kept (each only when it lowered the matching criterion).
+    pub refined: usize,
 }
 
 /// Transferred grasps that did not survive, by reason.
@@ -226,6 +240,8 @@ struct Matched {
     index: usize,
     scores: Vec<MatchScore>,
     warped: Vec<Point3<f64>>,
+    /// Which template points were registered (camera-facing after pre-alignment).
+    visible: Vec<bool>,
     registration: RegistrationReport,
 }
 
@@ -324,23 +340,86 @@ pub fn prealign(points: &[Point3<f64>], normals: &[Vector3<f64>], observed: &[Po
     (moved, moved_n)
 }
 
-/// CPD from `pts` onto `observed` with the visible mask: the coarse stage
-/// ([`DetectParams::cpd`]), then each refinement stage from where the previous
-/// one left the points ([`DetectParams::refine`]). Iterations and seconds add
-/// up; status, sigma2 and the field are the last stage's.
-fn register_stages(pts: &[Point3<f64>], visible: &[bool], observed: &[Point3<f64>], p: &DetectParams) -> Result<perception::registration::CpdResult, CpdError> {
-    let mut r = register_visible(pts, visible, observed, &p.cpd)?;
-    for stage in &p.refine {
-        let next = register_visible(&r.warped, visible, observed, stage)?;
-        let (iterations, seconds) = (r.stats.iterations + next.stats.iterations, r.stats.seconds + next.stats.seconds);
-        r = next;
-        r.stats.iterations = iterations;
-        r.stats.seconds = seconds;
-    }
-    Ok(r)
+/// Mean distance of `points` to the observed SURFACE, estimated from the
+/// observed cloud as surfels: each observed point stands for a disc in its
+/// tangent plane (normal by PCA of its 12 nearest observed neighbours, radius
+/// its mean distance to its 4 nearest over sqrt 2: discs of that radius on a
+/// square grid of that spacing cover the plane), and a point's distance is the
+/// distance to the disc of its nearest observed point. Why not the plain
+/// point-to-point distance: the segmented cloud is a 2 cm voxel grid, so a
+/// point lying exactly on the surface is still ~5 mm from the nearest voxel
+/// centroid (measured on procedural chairs: point-to-point exceeds the true
+/// surface distance by 1.4-8.9 mm, median 5.1), which blurs any threshold.
+pub fn surfel_fit(points: &[Point3<f64>], observed: &[Point3<f64>]) -> f64 {
+    const K: usize = 12;
+    let d: Vec<f64> = points
+        .par_iter()
+        .map(|q| {
+            let Some((j, _)) = observed.iter().enumerate().map(|(i, o)| (i, (q - o).norm_squared())).min_by(|a, b| a.1.total_cmp(&b.1)) else {
+                return 0.0;
+            };
+            let o = observed[j];
+            let mut near: Vec<(f64, usize)> = observed.iter().enumerate().map(|(i, x)| ((x - o).norm_squared(), i)).collect();
+            let k = K.min(near.len());
+            if k < 4 {
+                return (q - o).norm();
+            }
+            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0));
+            let nb = &mut near[..k];
+            nb.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mean = nb.iter().fold(Vector3::zeros(), |s, (_, i)| s + observed[*i].coords) / k as f64;
+            let cov = nb.iter().fold(nalgebra::Matrix3::zeros(), |s, (_, i)| {
+                let v = observed[*i].coords - mean;
+                s + v * v.transpose()
+            });
+            let e = nalgebra::SymmetricEigen::new(cov);
+            let imin = (0..3).min_by(|a, b| e.eigenvalues[*a].total_cmp(&e.eigenvalues[*b])).unwrap_or(0);
+            let n = e.eigenvectors.column(imin).into_owned();
+            let spacing = nb[1..5.min(k)].iter().map(|(d2, _)| d2.sqrt()).sum::<f64>() / (5.min(k) - 1) as f64;
+            let radius = spacing * std::f64::consts::FRAC_1_SQRT_2;
+            let v = q - o;
+            let plane = v.dot(&n);
+            let tangential = (v - n * plane).norm();
+            (plane * plane + (tangential - radius).max(0.0).powi(2)).sqrt()
+        })
+        .collect();
+    d.iter().sum::<f64>() / d.len().max(1) as f64
 }
 
-/// Step 1: register every template's visible part, keep the best explanation.
+/// Registration statistics and confidence of a warped template (all points in
+/// `r.warped`, the registered ones marked in `visible`).
+fn assess(r: &perception::registration::CpdResult, visible: &[bool], observed: &[Point3<f64>], p: &DetectParams) -> RegistrationReport {
+    let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
+    let seen: Vec<Point3<f64>> = r.warped.iter().zip(visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
+    let (_, _, fit_visible) = score(&seen, observed, &p.matching);
+    let fit_surface = surfel_fit(&seen, observed);
+    // The gate (docs/perception.md, "Confidence"): the estimated surface fit
+    // within `max_fit`, and a coverage floor. The residual is reported but not
+    // gated: at a few hundred template points it is the template's own spacing
+    // (17-37 mm on fits that lie 5-15 mm from the true surface).
+    let accepted = coverage >= p.matching.min_coverage && fit_surface <= p.max_fit;
+    let confidence = (coverage * (p.max_fit / fit_surface.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
+    RegistrationReport {
+        iterations: r.stats.iterations,
+        sigma2: r.stats.sigma2,
+        sigma2_m2: r.stats.sigma2_input_units,
+        seconds: r.stats.seconds,
+        status: r.status,
+        visible_points: seen.len(),
+        template_points: visible.len(),
+        residual,
+        fit,
+        fit_visible,
+        fit_surface,
+        coverage,
+        confidence,
+        accepted,
+        refined: 0,
+    }
+}
+
+/// Step 1: pre-align every template ([`prealign`], best yaw), register its
+/// visible part by the coarse CPD, keep the best explanation.
 fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
     let mut best: Option<Matched> = None;
     let mut best_criterion = f64::INFINITY;
@@ -370,43 +449,55 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
             }
         }
         let (_, moved, visible) = pre.expect("at least one yaw candidate");
-        let pts = &moved;
-        let r = register_stages(pts, &visible, observed, p).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
-        let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
-        let max_residual = p.matching.max_residual.max(perception::registration::matching::mean_spacing(&r.warped));
-        // both directions must fit: the observation explained (coverage, residual)
-        // and the template not sticking out of it (fit; hidden faces lie within a
-        // plate thickness of the observed ones, so this bound is looser)
-        let accepted = coverage >= p.matching.min_coverage && residual <= max_residual && fit <= p.max_fit;
-        let confidence = (coverage * (max_residual / residual.max(1e-12)).min(1.0) * (p.max_fit / fit.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
+        let r = register_visible(&moved, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
+        let rep = assess(&r, &visible, observed, p);
+        let (residual, coverage, fit, accepted) = (rep.residual, rep.coverage, rep.fit, rep.accepted);
         let criterion = p.matching.criterion_value(residual, fit);
         scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, criterion, accepted });
         if criterion < best_criterion {
             best_criterion = criterion;
-            best = Some(Matched {
-                index: i,
-                scores: Vec::new(),
-                warped: r.warped,
-                registration: RegistrationReport {
-                    iterations: r.stats.iterations,
-                    sigma2: r.stats.sigma2,
-                    sigma2_m2: r.stats.sigma2_input_units,
-                    seconds: r.stats.seconds,
-                    status: r.status,
-                    visible_points: visible.iter().filter(|v| **v).count(),
-                    template_points: pts.len(),
-                    residual,
-                    fit,
-                    coverage,
-                    confidence,
-                    accepted,
-                },
-            });
+            best = Some(Matched { index: i, scores: Vec::new(), registration: rep, warped: r.warped, visible });
         }
     }
     let mut m = best.expect("validated: at least one template");
     m.scores = scores;
     Ok(m)
+}
+
+/// The default refinement stage: beta = 2 radii (about 0.7 m on a chair),
+/// lambda = 5, exact kernel, from sigma2 = 0.01 radii² (about 3.5 cm), 30
+/// iterations. Measured with `detect-bench` (docs/perception.md): beta 4
+/// changed little; beta 2 with lambda 1 or beta 1 bent the mesh locally so
+/// that most transferred grasps' opened grippers collided with the
+/// reconstruction; lambda 5 keeps it smooth enough.
+pub fn default_refinement() -> CpdParams {
+    CpdParams { beta: 2.0, lambda: 5.0, max_iterations: 30, sigma2_init: Some(0.01), low_rank: None, ..CpdParams::default() }
+}
+
+/// Step 1b: the refinement stages ([`DetectParams::refine`], narrower kernels)
+/// on the chosen template only, each from where the previous one left it,
+/// kept only when it lowers the matching criterion (it did not on the desk
+/// chair, whose refined fit slid into the wrong legs).
+/// Only the winner: a flexible kernel bends any template onto any chair, so
+/// matching compares the coarse (nearly affine) fits, where shape still shows.
+/// Iterations and seconds add up; the report is re-assessed on the result.
+fn refine_winner(m: &mut Matched, observed: &[Point3<f64>], p: &DetectParams, name: &str) -> Result<(), DetectError> {
+    for stage in &p.refine {
+        let r = register_visible(&m.warped, &m.visible, observed, stage).map_err(|source| DetectError::Registration { name: name.to_string(), source })?;
+        let mut rep = assess(&r, &m.visible, observed, p);
+        rep.iterations += m.registration.iterations;
+        rep.seconds += m.registration.seconds;
+        let before = p.matching.criterion_value(m.registration.residual, m.registration.fit);
+        if p.matching.criterion_value(rep.residual, rep.fit) < before {
+            rep.refined = m.registration.refined + 1;
+            m.registration = rep;
+            m.warped = r.warped;
+        } else {
+            m.registration.iterations = rep.iterations;
+            m.registration.seconds = rep.seconds;
+        }
+    }
+    Ok(())
 }
 
 /// Why one transferred grasp was dropped.
@@ -475,8 +566,9 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     let t0 = Instant::now();
     validate(templates, observed, p)?;
 
-    let m = match_template(templates, observed, p)?;
+    let mut m = match_template(templates, observed, p)?;
     let t = &templates[m.index];
+    refine_winner(&mut m, observed, p, &t.name)?;
     let t1 = Instant::now();
 
     let bad = |message: String| DetectError::Template { name: t.name.clone(), message };
@@ -534,6 +626,37 @@ mod tests {
         let nan = [Point3::origin(), Point3::new(f64::NAN, 0.0, 0.0)];
         assert!(matches!(detect(&[], &nan, &p), Err(DetectError::NonFinite(1))));
         assert_eq!(DetectError::EmptyCloud.to_string(), "observed cloud is empty");
+    }
+
+    #[test]
+    fn surfel_fit_measures_distance_to_the_surface_not_to_the_samples() {
+        // the observed surface: a 2 cm grid on the plane z = 0.4
+        let grid: Vec<Point3<f64>> = (0..30).flat_map(|i| (0..30).map(move |j| Point3::new(i as f64 * 0.02, j as f64 * 0.02, 0.4))).collect();
+        // on the plane midway between samples: 0 from the surface, 14 mm from the nearest sample
+        let on: Vec<Point3<f64>> = (5..20).map(|i| Point3::new(i as f64 * 0.02 + 0.01, 0.21, 0.4)).collect();
+        assert!(surfel_fit(&on, &grid) < 1e-3, "{}", surfel_fit(&on, &grid));
+        let above: Vec<Point3<f64>> = on.iter().map(|p| p + Vector3::new(0.0, 0.0, 0.01)).collect();
+        assert!((surfel_fit(&above, &grid) - 0.01).abs() < 1e-3);
+        // beyond the edge of the observed patch the distance grows again
+        let off = [Point3::new(0.58 + 0.1, 0.3, 0.4)];
+        assert!(surfel_fit(&off, &grid) > 0.08);
+    }
+
+    #[test]
+    fn prealign_recovers_a_turned_and_scaled_copy() {
+        // template: an L-shaped cloud at the origin; observed: turned 90°, 20 % larger in x, moved
+        let t: Vec<Point3<f64>> = (0..20).map(|i| Point3::new(-0.2 + i as f64 * 0.02, -0.1, 0.5 * (i % 2) as f64)).chain((0..10).map(|i| Point3::new(-0.2, -0.1 + i as f64 * 0.03, 0.9))).collect();
+        let n: Vec<Vector3<f64>> = t.iter().map(|_| Vector3::z()).collect();
+        let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+        let (lo, hi) = bounds(&t);
+        let c = Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
+        let truth: Vec<Point3<f64>> = t.iter().map(|p| Point3::from((rot * (p.coords - c)).component_mul(&Vector3::new(1.2, 1.0, 1.0)) + Vector3::new(0.5, 0.3, 0.0))).collect();
+        let (moved, _) = prealign(&t, &n, &truth, std::f64::consts::FRAC_PI_2, true);
+        let err = moved.iter().zip(&truth).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+        assert!(err < 1e-9, "{err}");
+        // without the turn the copy is not recovered
+        let (wrong, _) = prealign(&t, &n, &truth, 0.0, true);
+        assert!(wrong.iter().zip(&truth).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max) > 0.1);
     }
 
     #[test]

@@ -75,6 +75,9 @@ pub struct DetectBenchArgs {
     /// Matching criterion: chamfer (default) or residual (session 1's).
     #[arg(long)]
     pub criterion: Option<String>,
+    /// Neighbours of the warp F (default: detect's own).
+    #[arg(long)]
+    pub warp_k: Option<usize>,
     /// Skip the per-axis bounding-box scaling before CPD.
     #[arg(long)]
     pub no_prealign_scale: bool,
@@ -84,6 +87,10 @@ pub struct DetectBenchArgs {
     /// Outlier weight w of every CPD stage (default: detect's own).
     #[arg(long)]
     pub w: Option<f64>,
+    /// Remove the templates of a procedural chair's own kind before detecting it
+    /// (the wrong-template case: what the confidence check must refuse).
+    #[arg(long)]
+    pub leave_own_kind_out: bool,
     /// Machine-readable result on stdout: keys `rows`, `summary`.
     #[arg(long)]
     pub json: bool,
@@ -98,6 +105,12 @@ pub struct BenchRow {
     pub fit_true: f64,
     /// Mean distance warped template -> observed cloud (m) (the detection's own `fit`).
     pub fit_observed: f64,
+    /// Mean distance of the true surface (area samples) to the reconstruction (m).
+    pub reconstruction_true: f64,
+    /// The same for the registered (camera-facing) template points only (m).
+    pub fit_visible: f64,
+    /// Registered template points to the observed surface (surfels, m).
+    pub fit_surface: f64,
     /// Mean capped observed -> warped distance (m).
     pub residual: f64,
     pub coverage: f64,
@@ -272,6 +285,12 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
         template: r.template.clone(),
         fit_true: mean_distance_to_surface(&r.warped_cloud, &parry),
         fit_observed: g.fit,
+        fit_visible: g.fit_visible,
+        fit_surface: g.fit_surface,
+        reconstruction_true: {
+            let probe = geometry::sampling::sample_surface(truth, 4000, seed ^ 0x5eed).points;
+            mean_distance_to_surface(&probe, &r.reconstruction.to_parry())
+        },
         residual: g.residual,
         coverage: g.coverage,
         confidence: g.confidence,
@@ -347,6 +366,9 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
     if a.no_prealign_scale {
         p.prealign_scale = false;
     }
+    if let Some(k) = a.warp_k {
+        p.warp_k = k.max(1);
+    }
     if let Some(y) = a.yaw {
         p.yaw_candidates = y.max(1);
     }
@@ -358,7 +380,15 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
     let mut rows = Vec::with_capacity(chairs.len());
     for (name, mesh) in &chairs {
         bar.set_message(name.clone());
-        rows.push(bench_chair(name, mesh, &templates, &p, a.view_points, a.seed)?);
+        let own_kind = name.split_once(':').map(|(k, _)| format!("{k}:"));
+        let subset: Vec<Template> = match (&own_kind, a.leave_own_kind_out) {
+            (Some(k), true) => templates.iter().filter(|t| !t.name.starts_with(k.as_str())).cloned().collect(),
+            _ => templates.clone(),
+        };
+        if subset.is_empty() {
+            bail!("{name}: no template left after --leave-own-kind-out");
+        }
+        rows.push(bench_chair(name, mesh, &subset, &p, a.view_points, a.seed)?);
         bar.inc(1);
     }
     bar.finish_and_clear();
