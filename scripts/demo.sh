@@ -1,11 +1,19 @@
 #!/usr/bin/env bash
-# The README's first command: sets up what is missing, builds, and runs the
-# largest part of the pipeline that exists today, stage by stage, leaving its
-# results and pictures in out/demo/ (override with CHAIRLIFT_DEMO_OUT).
+# The README's first command: sets up what is missing, builds, builds the default
+# grasp database on first use (cached after), runs one episode on a default chair
+# as separate processes on the LCM bus (scripts/launch.sh), prints the verdict and
+# the stage timings, and leaves an MCAP recording and pictures in out/demo/
+# (override with CHAIRLIFT_DEMO_OUT; the chair with CHAIRLIFT_DEMO_CHAIR).
 #
-# Not yet: the LCM process set and its episode state machine (scripts/launch.sh,
-# issue 9). The stages below call the same library code through the command-line
-# tools, one after the other, instead of over the bus.
+#   out/demo/db.clgrasp            the grasp database: one template per chair kind
+#   out/demo/db.png                the dining template with its best grasps, sampling statistics
+#   out/demo/launch/episode.mcap   everything that went over the bus (lcm-spy / chairlift-record --replay)
+#   out/demo/launch/stages.txt     the episode's stage lines; logs/ one log per process
+#   out/demo/episode/              the same chair run in one process, with pictures:
+#       scene.png   both depth cameras' frames
+#       detect.png  the registered template on the reconstruction, the chosen grasp in dark blue
+#       lift.png    the chair in the two arms at the end of the hold
+#       episode.json  per-stage seconds, registration, verdict
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$CHAIRLIFT_ROOT"
@@ -13,46 +21,44 @@ cd "$CHAIRLIFT_ROOT"
 cargo build --release --workspace
 BIN="${CARGO_TARGET_DIR:-$CHAIRLIFT_ROOT/target}/release"
 OUT="${CHAIRLIFT_DEMO_OUT:-$CHAIRLIFT_ROOT/out/demo}"
-CHAIR="${CHAIRLIFT_DEMO_CHAIR:-dining:3}"   # the observed chair
-TEMPLATE="dining:0"                          # the database's template
+CHAIR="${CHAIRLIFT_DEMO_CHAIR:-dining:3}"   # the observed chair (templates are seed 0)
 mkdir -p "$OUT"
 
 stage() { printf '\n== %s\n' "$*" >&2; }
 
-stage "1. the observed chair $CHAIR"
-"$BIN/chairlift-sim" chair --chair "$CHAIR" --out "$OUT/chair.obj" --png "$OUT/chair.png" --json > "$OUT/chair.json"
-
-stage "2. both depth cameras render it"
-"$BIN/chairlift-sim" render --chair "$CHAIR" --out-dir "$OUT/scene" --preview "$OUT/scene.png" --seed 1 --json > "$OUT/render.json"
-
-stage "3. perception segments the chair out of the two clouds"
-"$BIN/chairlift-perception" segment "$OUT/scene/cam0.ply" "$OUT/scene/cam1.ply" \
-  --out "$OUT/object.ply" --png "$OUT/segmentation.png" --json | tee "$OUT/segment.json"
-
-DB="$OUT/db-cell-reach.clgrasp"
+DB="$OUT/db.clgrasp"
 if [ ! -f "$DB" ]; then
-  stage "4. grasp database of template $TEMPLATE (built once, cached in $DB)"
+  stage "1. grasp database: one template per kind, 10,000 samples each (built once, cached in $DB)"
   # --cell-reach keeps only grasps that the arm they fall to can reach, approach
-  # and lift (DESIGN.md cell layout); --max-evaluations caps the exact synthesis.
-  "$BIN/chairlift-grasping" build-db --chair "$TEMPLATE" --samples 10000 --seed 1 \
-    --cell-reach --max-evaluations 1500 --out "$DB" --png "$OUT/db.png" --json | tee "$OUT/build-db.json"
+  # and lift; --max-evaluations caps the pair synthesis (see grasping/README.md).
+  tmp="$OUT/.db.clgrasp.tmp"
+  rm -f "$tmp"
+  for kind in dining ladder armchair desk arched stool; do
+    append=""; [ -f "$tmp" ] && append="--append"
+    png=""; [ "$kind" = dining ] && png="--png $OUT/db.png"
+    "$BIN/chairlift-grasping" build-db --chair "$kind:0" --samples 10000 --seed 1 \
+      --cell-reach --max-evaluations 1500 --out "$tmp" $append $png --json > "$OUT/build-db-$kind.json"
+    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("  %s:0  %d of %d samples accepted, %d dual grasps kept, %.1f s" % (sys.argv[2], d["accepted"], d["samples"], d["kept"], d["seconds"]["total"]))' \
+      "$OUT/build-db-$kind.json" "$kind" >&2
+  done
+  mv "$tmp" "$DB"
 else
-  stage "4. grasp database: cached $DB"
+  stage "1. grasp database: cached $DB"
 fi
-"$BIN/chairlift-grasping" show-db "$DB" --json > "$OUT/show-db.json"
 
-stage "5. detection: register the template onto the chair, transfer, re-simulate and rank its grasps"
-"$BIN/chairlift-grasping" detect --db "$DB" --cloud "$OUT/object.ply" --png "$OUT/detect.png" --json > "$OUT/detect.json"
-python3 - "$OUT/detect.json" <<'PY' >&2
-import json, sys
-d = json.load(open(sys.argv[1]))
-r = d["registration"]
-print(f"template {d['template']}, fit {r['fit']:.3f} m, coverage {r['coverage']:.2f}, accepted {r['accepted']}; "
-      f"{len(d['grasps'])} grasps transferred, {d['reachable']} reachable by both arms")
-PY
+stage "2. one episode of $CHAIR over LCM: simulator, perception, grasping, control and the recorder as processes"
+# The bus stays on this machine (ttl=0), and the demo runs it inside a private
+# loopback-only network namespace (scripts/netns-run), so it needs no multicast
+# route and cannot disturb another LCM bus; to watch an episode with lcm-spy, run
+# scripts/launch.sh yourself (README, "Watch it").
+set +e
+scripts/netns-run scripts/launch.sh --chair "$CHAIR" --db "$DB" --out "$OUT/launch"
+lifted=$?
+set -e
 
-stage "6. Bullet: two UR10 arms lift $CHAIR by hand-placed grasps (back post and front leg)"
-"$BIN/chairlift-sim" physics-bench --chair "$CHAIR" --arms --json | tee "$OUT/lift.json"
+stage "3. the same chair in one process, with pictures"
+"$BIN/chairlift-sim" episode --chair "$CHAIR" --db "$DB" --out-dir "$OUT/episode" || true
 
-stage "done: results and pictures in $OUT"
-ls "$OUT" >&2
+stage "done: verdict $( [ $lifted = 0 ] && echo LIFTED || echo 'NOT LIFTED' ); recording $OUT/launch/episode.mcap, pictures in $OUT/episode"
+ls "$OUT" "$OUT/episode" >&2
+exit $lifted

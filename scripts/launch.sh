@@ -12,7 +12,7 @@
 #                          [--seed S] [--timeout-scale X]
 #   --chair     procedural chair (default dining:3)
 #   --mesh      chair mesh instead (OBJ/STL/PLY, metres, z up)
-#   --db        grasp database (default out/demo/db-cell-reach.clgrasp, made by scripts/demo.sh)
+#   --db        grasp database (default out/demo/db.clgrasp, made by scripts/demo.sh)
 #   --lcm-url   LCM URL (default udpm://239.255.76.67:7667?ttl=0; a udpm URL must say ttl=0)
 #   --out       output folder (default out/launch): episode.mcap, stages.txt, logs/NAME.log
 #   --seed      the simulator's depth-noise seed (default 0)
@@ -25,7 +25,7 @@ set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 CHAIR="dining:3"
 MESH=""
-DB="$ROOT/out/demo/db-cell-reach.clgrasp"
+DB="$ROOT/out/demo/db.clgrasp"
 URL="udpm://239.255.76.67:7667?ttl=0"
 OUT="$ROOT/out/launch"
 SEED=0
