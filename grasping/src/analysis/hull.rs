@@ -58,13 +58,14 @@ pub fn wrench_hull_metrics(wrenches: &[Wrench]) -> HullMetrics {
     if wrenches.len() < 7 || affine_rank(wrenches, 1e-7) < 6 {
         return HullMetrics::flat();
     }
-    let builder = match qhull::Qh::builder().qhull_args(["Qt"]) {
-        Ok(b) => b.compute(true),
-        Err(_) => return HullMetrics::flat(),
-    };
-    let qh = match builder.build_from_iter(wrenches.iter().map(|w| [w[0], w[1], w[2], w[3], w[4], w[5]])) {
-        Ok(qh) => qh,
-        Err(_) => return HullMetrics::flat(),
+    // qhull's messages are captured (not printed). A rare topology error on nearly
+    // degenerate input (QH6271, "wide merge due to dupridge", about 1 in 15,000 pair
+    // hulls of chair grasps) is retried with Q12, which lets qhull accept the merge,
+    // instead of dropping the grasp as if it were flat.
+    let points = || wrenches.iter().map(|w| [w[0], w[1], w[2], w[3], w[4], w[5]]);
+    let build = |args: &[&str]| qhull::Qh::builder().qhull_args(args).ok()?.compute(true).build_from_iter(points()).ok();
+    let Some(qh) = build(&["Qt"]).or_else(|| build(&["Qt", "Q12"])) else {
+        return HullMetrics::flat();
     };
     let centroid: Vector6<f64> = wrenches.iter().sum::<Vector6<f64>>() / wrenches.len() as f64;
     let mut volume = 0.0;

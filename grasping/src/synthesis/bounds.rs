@@ -101,8 +101,17 @@ pub fn hull_volume_3d<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone
         return 0.0;
     }
     let centroid: Vector3<f64> = points.clone().sum::<Vector3<f64>>() / n as f64;
+    // qhull's stderr is captured (a temporary file per hull) only for nearly flat
+    // sets, the ones it may fail on; the others cannot print anything.
+    let mut scatter = nalgebra::Matrix3::zeros();
+    for p in points.clone() {
+        let d = p - centroid;
+        scatter += d * d.transpose();
+    }
+    let ev = scatter.symmetric_eigenvalues();
+    let nearly_flat = !(ev.min() > ev.max() * 1e-10);
     let builder = match qhull::Qh::builder().qhull_args(["Qt"]) {
-        Ok(b) => b.compute(true),
+        Ok(b) => b.compute(true).capture_stderr(nearly_flat),
         Err(_) => return 0.0,
     };
     let Ok(qh) = builder.build_from_iter(points.map(|p| [p.x, p.y, p.z])) else {

@@ -14,6 +14,22 @@
 //! every remaining true Q: it is the next pair of the exhaustive order. Work is
 //! done in batches popped from the top and evaluated with rayon; evaluating a
 //! few more pairs than strictly needed never changes the order.
+//!
+//! Why stopping early is exact: greedy NMS never lets a lower-Q pair displace or
+//! suppress a higher one — a pair's fate depends only on the kept pairs before it
+//! in (Q desc, (i, j) asc) order. The exact items leave the queue in exactly that
+//! order, so after the M-th keep every pair still in the queue (bound <= the M-th
+//! kept Q, hence true Q <= it, and at equal Q it pops later) would come after the
+//! M-th kept pair in the exhaustive order too, where the list is already full.
+//!
+//! NMS pruning on bounds: a bound item that reaches the top while similar to an
+//! already kept pair is dropped unrefined. The kept pair popped earlier, so its Q
+//! is strictly above the item's bound (bounds pop before exact values at equal Q)
+//! and thus above the item's true Q; in the exhaustive order the kept pair comes
+//! first and suppresses the item if it is valid, and a suppressed or invalid pair
+//! changes nothing later. At 10,000 samples this drops most of the pairs whose
+//! bound reaches the top (they sit around the few far-apart grasp positions that
+//! dominate the distance term).
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -47,6 +63,10 @@ pub struct SynthesisStats {
     pub force_closure_pairs: usize,
     /// Valid pairs seen in Q order and suppressed by NMS before the M-th was kept.
     pub suppressed: usize,
+    /// Pairs dropped on a bound alone: similar (NMS) to a pair already kept, whose
+    /// exact Q exceeds the pair's upper bound, so the exhaustive NMS suppresses them
+    /// whatever their exact value (see [`synthesize`]). Neither bounded further nor evaluated.
+    pub pruned_by_nms: usize,
     pub kept: usize,
     /// True when the result is the exhaustive one (no evaluation budget ran out).
     pub exact: bool,
@@ -117,6 +137,12 @@ struct Suppressor<'p> {
 }
 
 impl Suppressor<'_> {
+    /// Is the pair (i, j) similar to a kept dual grasp?
+    fn covers(&self, p: &Prepared, i: usize, j: usize) -> bool {
+        let a = [&p.hyps[i].X_WG, &p.hyps[j].X_WG];
+        self.kept.iter().any(|k| dual_similar(a, [&k.arms[0].X_WG, &k.arms[1].X_WG], &self.params.nms))
+    }
+
     /// Returns true when M are kept.
     fn offer(&mut self, g: DualGrasp) -> bool {
         let a = [&g.arms[0].X_WG, &g.arms[1].X_WG];
@@ -342,6 +368,12 @@ pub fn synthesize(
                         break 'search;
                     }
                 }
+                // Every kept pair was popped before this bound item, so its exact Q is
+                // strictly above the item's bound (at equal value a bound pops first),
+                // hence above the pair's exact Q: the exhaustive NMS reaches the kept
+                // pair first and suppresses this one if it is valid at all. Suppressed
+                // pairs influence nothing (NMS compares with kept pairs only).
+                Some(item) if nms.covers(&p, item.i as usize, item.j as usize) => stats.pruned_by_nms += 1,
                 Some(item) => batch.push(item),
             }
         }
@@ -456,6 +488,35 @@ mod tests {
                 assert!(sb.pairs_evaluated < sa.pairs_evaluated, "pruning must skip pairs: {sb:?}");
             }
         }
+    }
+
+    /// The real case: hypotheses of a procedural dining chair (Algorithm 1, collision,
+    /// simulation), the pruned search against evaluating every pair. Same kept grasps
+    /// in the same order with the same Q (to 1e-9), with fewer pairs evaluated.
+    #[test]
+    fn pruned_search_equals_exhaustive_on_a_dining_chair() {
+        use crate::hypothesis::{sample_hypotheses, AntipodalParams, ChairCollider, OrientedCloud};
+        let chair = geometry::chair::Chair::generate(geometry::chair::ChairKind::Dining, 0);
+        let mesh = chair.mesh();
+        let com = chair.mass_properties(crate::build::CHAIR_DENSITY).com;
+        let cloud = geometry::sampling::sample_surface(&mesh, 20_000, 1);
+        let oriented = OrientedCloud::new(cloud.points.clone(), cloud.normals.clone().unwrap()).unwrap();
+        let collider = ChairCollider::new(&mesh).unwrap();
+        let g = GripperParams::robotiq_2f140();
+        let (hyps, _) = sample_hypotheses(&oriented, 600, &AntipodalParams::default(), &g, &collider, &|_| {});
+        let r = mesh.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
+        let (lo, hi) = mesh.aabb();
+        let model = ContactModel { mu: 0.8, com, r };
+        let params = SynthesisParams { max_grasps: 20, ..Default::default() };
+        let (a, sa) = synthesize_exhaustive(&hyps, &model, &g, &params, 1.2 * (hi - lo).norm());
+        let (b, sb) = synthesize(&hyps, &model, &g, &params, 1.2 * (hi - lo).norm(), &|_| {});
+        assert!(sa.pairs_total > 500 && a.len() == 20, "{sa:?}");
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x.q - y.q).abs() < 1e-9 && (x.v1 - y.v1).abs() < 1e-9, "{} vs {}", x.q, y.q);
+            assert_eq!(x.arms, y.arms);
+        }
+        assert!(sb.exact && sb.pairs_evaluated < sa.pairs_evaluated, "{sb:?} of {}", sa.pairs_evaluated);
     }
 
     #[test]
