@@ -79,6 +79,24 @@ pub struct BuildReport {
     pub seconds: StageSeconds,
 }
 
+/// The database's record of a build: the settings that change the template's
+/// content and whether the kept grasps are the exact (exhaustive) ones.
+pub fn build_record(opts: &BuildOptions, report: &BuildReport) -> crate::database::BuildRecord {
+    crate::database::BuildRecord {
+        chairlift_version: env!("CARGO_PKG_VERSION").to_string(),
+        samples: report.counts.samples,
+        cloud_points: opts.samples.max(opts.cloud_points),
+        seed: opts.seed,
+        mu: opts.mu,
+        cell_reach: opts.cell_reach.is_some(),
+        cell_reach_lift: opts.cell_reach.as_ref().is_some_and(|c| c.lift.is_some()),
+        max_evaluations: opts.synthesis.max_evaluations,
+        exact: report.synthesis.exact,
+        pairs_total: report.synthesis.pairs_total,
+        pairs_evaluated: report.synthesis.pairs_evaluated,
+    }
+}
+
 /// Progress hooks (called from worker threads).
 pub struct Progress<'a> {
     pub samples_done: &'a (dyn Fn(u64) + Sync),

@@ -5,10 +5,11 @@
 //! ```text
 //! offset  size  content
 //! 0       8     magic  "CLGRASP\n"  (refuses foreign files)
-//! 8       4     format version, u32 little-endian (this code: 1)
+//! 8       4     format version, u32 little-endian (this code writes 2, reads 1 and 2)
 //! 12      8     payload length in bytes, u64 little-endian
 //! 20      n     payload: UTF-8 JSON {"format": "chairlift-grasp-database",
-//!               "version": 1, "templates": [Template, ...]} (field names below)
+//!               "version": 2, "templates": [Template, ...],
+//!               "builds": {template name: BuildRecord}} (field names below)
 //! 20+n    4     CRC-32 (IEEE) of bytes 0 .. 20+n, u32 little-endian
 //! ```
 //!
@@ -16,7 +17,10 @@
 //! downsampled template cloud with normals (300-500 points, for online
 //! registration), the gripper parameters, the contact model (mu, com, r), the
 //! sampler and synthesis parameters, the sampling counts and the ranked dual
-//! grasps with contacts and metrics. JSON keeps the payload readable with any
+//! grasps with contacts and metrics. A `BuildRecord` per template (version 2)
+//! holds the build settings that change the content (samples, cloud points,
+//! seed, mu, `--cell-reach` and its lift, evaluation cap) and whether the
+//! result is the exact one; version-1 files load with no record. JSON keeps the payload readable with any
 //! tool (`tail -c +21 db | head -c -4 | jq`). Files are written to a temporary
 //! file and renamed, so a failed write leaves no partial database.
 
@@ -31,7 +35,9 @@ use crate::hypothesis::{AntipodalParams, SampleCounts};
 use crate::synthesis::{DualGrasp, SynthesisParams};
 
 pub const MAGIC: &[u8; 8] = b"CLGRASP\n";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
+/// Oldest version this code still reads (version 1: no build records).
+pub const OLDEST_READABLE_VERSION: u32 = 1;
 const FORMAT_NAME: &str = "chairlift-grasp-database";
 const HEADER: usize = 20;
 
@@ -42,7 +48,7 @@ pub enum DatabaseError {
     Io { path: String, source: std::io::Error },
     #[error("{path}: not a chairlift grasp database (bad magic bytes)")]
     Foreign { path: String },
-    #[error("{path}: database format version {found} is not supported (this build reads version {FORMAT_VERSION})")]
+    #[error("{path}: database format version {found} is not supported (this build reads versions {OLDEST_READABLE_VERSION} to {FORMAT_VERSION})")]
     Version { path: String, found: u32 },
     #[error("{path}: truncated database ({len} bytes, header says {expected})")]
     Truncated { path: String, len: usize, expected: usize },
@@ -83,22 +89,62 @@ pub struct Template {
     pub grasps: Vec<DualGrasp>,
 }
 
+/// The build settings that change a template's content, and what the build did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BuildRecord {
+    /// chairlift version that built it.
+    pub chairlift_version: String,
+    pub samples: usize,
+    pub cloud_points: usize,
+    pub seed: u64,
+    pub mu: f64,
+    /// `--cell-reach`: hypotheses no UR10 of the cell reaches were dropped before pairing.
+    pub cell_reach: bool,
+    /// With `cell_reach`: the lift was checked too (not `--cell-reach-no-lift`).
+    pub cell_reach_lift: bool,
+    /// `--max-evaluations` (None: no cap).
+    pub max_evaluations: Option<usize>,
+    /// The kept grasps are exactly those of evaluating every pair.
+    pub exact: bool,
+    pub pairs_total: usize,
+    pub pairs_evaluated: usize,
+}
+
+/// A whole database: templates and their build records (by template name).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Database {
+    pub templates: Vec<Template>,
+    pub builds: std::collections::BTreeMap<String, BuildRecord>,
+}
+
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Payload {
     format: String,
     version: u32,
     templates: Vec<Template>,
+    #[serde(default)]
+    builds: std::collections::BTreeMap<String, BuildRecord>,
 }
 
-/// Encode templates into the file format.
+/// Encode templates (without build records) into the file format.
 pub fn encode(templates: &[Template]) -> Vec<u8> {
+    encode_parts(templates, &Default::default())
+}
+
+/// Encode a database with its build records.
+pub fn encode_database(db: &Database) -> Vec<u8> {
+    encode_parts(&db.templates, &db.builds)
+}
+
+fn encode_parts(templates: &[Template], builds: &std::collections::BTreeMap<String, BuildRecord>) -> Vec<u8> {
     #[derive(serde::Serialize)]
     struct PayloadRef<'a> {
         format: &'a str,
         version: u32,
         templates: &'a [Template],
+        builds: &'a std::collections::BTreeMap<String, BuildRecord>,
     }
-    let json = serde_json::to_vec(&PayloadRef { format: FORMAT_NAME, version: FORMAT_VERSION, templates })
+    let json = serde_json::to_vec(&PayloadRef { format: FORMAT_NAME, version: FORMAT_VERSION, templates, builds })
         .expect("templates serialise to JSON");
     let mut out = Vec::with_capacity(HEADER + json.len() + 4);
     out.extend_from_slice(MAGIC);
@@ -112,6 +158,11 @@ pub fn encode(templates: &[Template]) -> Vec<u8> {
 
 /// Decode a file's bytes; `path` only names the input in errors.
 pub fn decode(bytes: &[u8], path: &str) -> Result<Vec<Template>, DatabaseError> {
+    decode_database(bytes, path).map(|db| db.templates)
+}
+
+/// Decode a file's bytes with the build records (none for version-1 files).
+pub fn decode_database(bytes: &[u8], path: &str) -> Result<Database, DatabaseError> {
     let path = path.to_string();
     if bytes.len() < 8 || &bytes[..8] != MAGIC {
         return Err(DatabaseError::Foreign { path });
@@ -120,7 +171,7 @@ pub fn decode(bytes: &[u8], path: &str) -> Result<Vec<Template>, DatabaseError> 
         return Err(DatabaseError::Truncated { path, len: bytes.len(), expected: HEADER + 4 });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
+    if !(OLDEST_READABLE_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(DatabaseError::Version { path, found: version });
     }
     let n = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
@@ -135,7 +186,7 @@ pub fn decode(bytes: &[u8], path: &str) -> Result<Vec<Template>, DatabaseError> 
         return Err(DatabaseError::Checksum { path, found: crc, expected: stored });
     }
     let payload: Payload = serde_json::from_slice(&body[HEADER..]).map_err(|e| DatabaseError::Malformed { path: path.clone(), message: e.to_string() })?;
-    if payload.format != FORMAT_NAME || payload.version != FORMAT_VERSION {
+    if payload.format != FORMAT_NAME || payload.version != version {
         return Err(DatabaseError::Malformed { path, message: format!("payload says format {:?} version {}", payload.format, payload.version) });
     }
     for t in &payload.templates {
@@ -147,28 +198,44 @@ pub fn decode(bytes: &[u8], path: &str) -> Result<Vec<Template>, DatabaseError> 
             return Err(DatabaseError::Malformed { path, message: format!("template {:?}: {} cloud points but {} normals", t.name, t.cloud.points.len(), t.cloud.normals.len()) });
         }
     }
-    Ok(payload.templates)
+    if let Some(name) = payload.builds.keys().find(|n| !payload.templates.iter().any(|t| &t.name == *n)) {
+        return Err(DatabaseError::Malformed { path, message: format!("build record for {name:?}, a template the file does not hold") });
+    }
+    Ok(Database { templates: payload.templates, builds: payload.builds })
 }
 
-/// Load a database file.
+/// Load a database file (templates only).
 pub fn load(path: impl AsRef<Path>) -> Result<Vec<Template>, DatabaseError> {
+    load_database(path).map(|db| db.templates)
+}
+
+/// Load a database file with its build records.
+pub fn load_database(path: impl AsRef<Path>) -> Result<Database, DatabaseError> {
     let p = path.as_ref();
     let name = p.display().to_string();
     let bytes = std::fs::read(p).map_err(|source| DatabaseError::Io { path: name.clone(), source })?;
-    decode(&bytes, &name)
+    decode_database(&bytes, &name)
 }
 
-/// Write a database file atomically (temporary file in the same folder, then rename).
+/// Write a database file (templates only, no build records) atomically.
 pub fn save(path: impl AsRef<Path>, templates: &[Template]) -> Result<(), DatabaseError> {
-    let p = path.as_ref();
+    write_atomically(path.as_ref(), &encode(templates))
+}
+
+/// Write a database with its build records atomically.
+pub fn save_database(path: impl AsRef<Path>, db: &Database) -> Result<(), DatabaseError> {
+    write_atomically(path.as_ref(), &encode_database(db))
+}
+
+/// Temporary file in the same folder, then rename.
+fn write_atomically(p: &Path, bytes: &[u8]) -> Result<(), DatabaseError> {
     let name = p.display().to_string();
     let io = |source| DatabaseError::Io { path: name.clone(), source };
-    let bytes = encode(templates);
     let file_name = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "db".into());
     let tmp = p.with_file_name(format!(".{file_name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(&bytes)?;
+        f.write_all(bytes)?;
         f.sync_all()?;
         std::fs::rename(&tmp, p)
     })();
@@ -220,6 +287,44 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    fn record() -> BuildRecord {
+        BuildRecord {
+            chairlift_version: "0.1.0".into(),
+            samples: 10,
+            cloud_points: 100,
+            seed: 4,
+            mu: 0.8,
+            cell_reach: true,
+            cell_reach_lift: false,
+            max_evaluations: Some(7),
+            exact: false,
+            pairs_total: 3,
+            pairs_evaluated: 2,
+        }
+    }
+
+    #[test]
+    fn build_records_round_trip_and_version_1_files_still_load() {
+        let db = Database { templates: vec![template("a"), template("b")], builds: [("b".to_string(), record())].into() };
+        assert_eq!(decode_database(&encode_database(&db), "x").unwrap(), db);
+        // a version-1 file as the previous code wrote it: no "builds", version 1 twice
+        let json = serde_json::to_vec(&serde_json::json!({"format": FORMAT_NAME, "version": 1, "templates": [template("a")]})).unwrap();
+        let mut v1 = Vec::new();
+        v1.extend_from_slice(MAGIC);
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&(json.len() as u64).to_le_bytes());
+        v1.extend_from_slice(&json);
+        let crc = crc32fast::hash(&v1);
+        v1.extend_from_slice(&crc.to_le_bytes());
+        let old = decode_database(&v1, "old.db").unwrap();
+        assert_eq!(old.templates, vec![template("a")]);
+        assert!(old.builds.is_empty());
+        // a record for a template that is not there is refused
+        let orphan = Database { templates: vec![template("a")], builds: [("zz".to_string(), record())].into() };
+        let e = decode_database(&encode_database(&orphan), "o.db").unwrap_err().to_string();
+        assert!(e.contains("o.db") && e.contains("zz"), "{e}");
+    }
+
     #[test]
     fn corrupt_truncated_foreign_and_future_files_are_refused() {
         let bytes = encode(&[template("a")]);
@@ -232,6 +337,8 @@ mod tests {
         let mut future = bytes.clone();
         future[8] = 9;
         assert!(matches!(decode(&future, "x"), Err(DatabaseError::Version { found: 9, .. })));
+        let msg = decode(&future, "f.db").unwrap_err().to_string();
+        assert!(msg.contains("f.db") && msg.contains("version 9") && msg.contains("1 to 2"), "{msg}");
         let msg = decode(&flipped, "chairs.db").unwrap_err().to_string();
         assert!(msg.contains("chairs.db") && msg.contains("corrupt"), "{msg}");
     }

@@ -82,9 +82,9 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
         }
         (None, None) => bail!("give --chair KIND:SEED or --mesh FILE"),
     };
-    let mut existing = Vec::new();
+    let mut db = crate::database::Database::default();
     if a.append && a.out.exists() {
-        existing = crate::database::load(&a.out).with_context(|| "--append needs a readable database")?;
+        db = crate::database::load_database(&a.out).with_context(|| "--append needs a readable database")?;
     }
     let opts = BuildOptions {
         samples: a.samples,
@@ -111,11 +111,12 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
     if template.grasps.is_empty() {
         eprintln!("warning: {name}: no force-closure dual grasp found; the template is stored without grasps");
     }
-    existing.retain(|t: &crate::database::Template| t.name != template.name);
-    existing.push(template);
-    crate::database::save(&a.out, &existing)?;
+    db.templates.retain(|t: &crate::database::Template| t.name != template.name);
+    db.builds.insert(template.name.clone(), crate::build::build_record(&opts, &report));
+    db.templates.push(template);
+    crate::database::save_database(&a.out, &db)?;
     if let Some(p) = &a.png {
-        crate::picture::render_template_png(existing.last().expect("just pushed"), 10, p).map_err(anyhow::Error::msg)?;
+        crate::picture::render_template_png(db.templates.last().expect("just pushed"), 10, p).map_err(anyhow::Error::msg)?;
     }
     let c = report.counts;
     let s = report.synthesis;
@@ -123,7 +124,7 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
         let v = serde_json::json!({
             "template": name,
             "out": a.out.display().to_string(),
-            "templates_in_db": existing.len(),
+            "templates_in_db": db.templates.len(),
             "samples": c.samples,
             "accepted": c.accepted,
             "rejected_constraints": c.rejected_constraints,
@@ -136,6 +137,7 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
             "pairs_colliding": s.pairs_colliding,
             "force_closure_pairs": s.force_closure_pairs,
             "suppressed": s.suppressed,
+            "pruned_by_nms": s.pruned_by_nms,
             "unreachable_hypotheses": report.unreachable_hypotheses,
             "kept": s.kept,
             "exact": s.exact,
