@@ -20,8 +20,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use geometry::chair::{Chair, ChairKind};
-use grasping::build::{build_template, BuildOptions, Progress, CHAIR_DENSITY};
+use geometry::chair::ChairKind;
 use grasping::database::Template;
 use grasping::detect::DetectParams;
 use grasping::node::{GraspingConfig, GraspingNode};
@@ -43,24 +42,9 @@ use control::cell::{home, ArmId};
 use control::collision::Scene as CellScene;
 use control::plan::PlanConfig;
 
-fn quiet() -> Progress<'static> {
-    static S: fn(u64) = |_| {};
-    static K: fn(usize) = |_| {};
-    Progress { samples_done: &S, kept: &K }
-}
-
-/// dining:0 with cell-aware hypotheses (every kept pair executable with the lift) and a small budget.
+/// dining:0 with cell-aware hypotheses and a small evaluation budget.
 fn template() -> Template {
-    let chair = Chair::generate(ChairKind::Dining, 0);
-    let opts = BuildOptions {
-        samples: 1500,
-        cloud_points: 6000,
-        seed: 1,
-        synthesis: grasping::synthesis::SynthesisParams { max_grasps: 12, max_evaluations: Some(400), ..Default::default() },
-        cell_reach: Some(control::reach::ReachConfig::default()),
-        ..Default::default()
-    };
-    build_template("dining:0", "dining:0", &chair.mesh(), chair.mass_properties(CHAIR_DENSITY).com, &opts, &quiet()).unwrap().0
+    tests::cell_template(ChairKind::Dining, 0)
 }
 
 type Shared<T> = Arc<Mutex<Vec<T>>>;

@@ -21,11 +21,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use geometry::chair::{Chair, ChairKind};
-use grasping::build::{build_template, BuildOptions, Progress, CHAIR_DENSITY};
 use grasping::database::Template;
 use grasping::detect::{detect, DetectParams};
 use grasping::node::{cloud_from_msg, GraspingConfig, GraspingNode, PROCESS_NAME, STAGE_NAMES};
-use grasping::synthesis::SynthesisParams;
 use lcmtypes::channels::{self, channel};
 use lcmtypes::transport::Lcm;
 use lcmtypes::{DualGraspSet, EpisodeStatus, Heartbeat, Message, PointCloud};
@@ -37,24 +35,9 @@ use sim::scene::Scene;
 
 const T0: i64 = 1_800_000_000_000_000;
 
-fn quiet() -> Progress<'static> {
-    static S: fn(u64) = |_| {};
-    static K: fn(usize) = |_| {};
-    Progress { samples_done: &S, kept: &K }
-}
-
 /// dining:0 with cell-aware hypotheses and a small evaluation budget.
 fn template() -> Template {
-    let chair = Chair::generate(ChairKind::Dining, 0);
-    let opts = BuildOptions {
-        samples: 1500,
-        cloud_points: 6000,
-        seed: 1,
-        synthesis: SynthesisParams { max_grasps: 12, max_evaluations: Some(400), ..Default::default() },
-        cell_reach: Some(control::reach::ReachConfig::default()),
-        ..Default::default()
-    };
-    build_template("dining:0", "dining:0", &chair.mesh(), chair.mass_properties(CHAIR_DENSITY).com, &opts, &quiet()).unwrap().0
+    tests::cell_template(ChairKind::Dining, 0)
 }
 
 #[derive(Default)]

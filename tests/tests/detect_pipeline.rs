@@ -9,18 +9,14 @@
 use geometry::chair::{Chair, ChairKind};
 use geometry::sampling::sample_surface;
 use grasping::analysis::{force_closure_lp, grasp_wrenches, wrench_hull_metrics, Contact};
-use grasping::build::{build_template, BuildOptions, Progress, CHAIR_DENSITY};
+use grasping::build::{build_template, BuildOptions, CHAIR_DENSITY};
 use grasping::database::Template;
 use grasping::detect::{detect, DetectParams};
 use grasping::synthesis::SynthesisParams;
 use grasping::transfer::reconstruct::{distance_to_mesh, mean_distance_to_mesh};
 use nalgebra::Point3;
 
-fn quiet() -> Progress<'static> {
-    static S: fn(u64) = |_| {};
-    static K: fn(usize) = |_| {};
-    Progress { samples_done: &S, kept: &K }
-}
+use tests::quiet;
 
 fn template(kind: ChairKind, seed: u64) -> Template {
     let chair = Chair::generate(kind, seed);
