@@ -86,6 +86,7 @@ pub mod chairlift_fixture {
 
 /// The liblcm transport (FFI): create, publish, subscribe, handle.
 pub mod transport;
+pub mod shutdown;
 
 /// Recording bus traffic into MCAP and replaying it.
 pub mod record;

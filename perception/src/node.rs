@@ -20,7 +20,6 @@
 
 #![allow(non_snake_case)] // frame names: X_WC (DESIGN.md §1)
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -45,30 +44,8 @@ pub fn utime_now() -> i64 {
         .map_or(0, |d| d.as_micros() as i64)
 }
 
-static SHUTDOWN: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn on_shutdown_signal(_signal: libc::c_int) {
-    // Only an atomic store: async-signal-safe.
-    SHUTDOWN.store(true, Ordering::SeqCst);
-}
-
-/// Installs handlers for SIGINT and SIGTERM that only set a flag; a process
-/// loop polls [`shutdown_requested`] and stops cleanly.
-pub fn install_shutdown_handler() -> std::io::Result<()> {
-    for sig in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic (async-signal-safe).
-        let prev = unsafe { libc::signal(sig, on_shutdown_signal as extern "C" fn(libc::c_int) as libc::sighandler_t) };
-        if prev == libc::SIG_ERR {
-            return Err(std::io::Error::last_os_error());
-        }
-    }
-    Ok(())
-}
-
-/// Whether SIGINT or SIGTERM arrived since [`install_shutdown_handler`].
-pub fn shutdown_requested() -> bool {
-    SHUTDOWN.load(Ordering::SeqCst)
-}
+/// The clean-stop handler every chairlift process uses (SIGINT, SIGTERM).
+pub use lcmtypes::shutdown::{install_shutdown_handler, shutdown_requested};
 
 /// Periodic `heartbeat_t` sender.
 pub struct Heartbeat {

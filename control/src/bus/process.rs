@@ -433,8 +433,10 @@ pub fn run(scene: Scene, opts: &RunOptions) -> anyhow::Result<RunSummary> {
     let hold_ticks = (opts.hold_after.as_secs_f64() / node.period()).ceil() as u64;
     let t_start = Instant::now();
     let mut ended_at: Option<Instant> = None;
+    // Ctrl-C / SIGTERM end the loop; the summary is still printed
+    lcmtypes::shutdown::install_shutdown_handler()?;
     loop {
-        if opts.max_run.is_some_and(|m| t_start.elapsed() >= m) {
+        if opts.max_run.is_some_and(|m| t_start.elapsed() >= m) || lcmtypes::shutdown::shutdown_requested() {
             break;
         }
         if opts.once {

@@ -3,7 +3,6 @@
 //!   chairlift-record F.mcap [--duration S] [--channels REGEX] [--json]
 //!   chairlift-record --replay F.mcap [--speed X] [--json]
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
@@ -46,30 +45,6 @@ struct Args {
     json: bool,
 }
 
-static STOP: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn on_signal(_: libc::c_int) {
-    STOP.store(true, Ordering::SeqCst);
-}
-
-/// SIGINT and SIGTERM set STOP (no SA_RESTART, so a waiting poll wakes up).
-fn install_signal_handlers() -> Result<()> {
-    for sig in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: a zeroed sigaction with an async-signal-safe handler that only
-        // stores to an atomic.
-        let rc = unsafe {
-            let mut sa: libc::sigaction = std::mem::zeroed();
-            sa.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
-            libc::sigemptyset(&mut sa.sa_mask);
-            libc::sigaction(sig, &sa, std::ptr::null_mut())
-        };
-        if rc != 0 {
-            bail!("cannot install the handler for signal {sig}: {}", std::io::Error::last_os_error());
-        }
-    }
-    Ok(())
-}
-
 fn main() {
     let args = Args::parse();
     if let Err(e) = run(&args) {
@@ -79,7 +54,7 @@ fn main() {
 }
 
 fn run(args: &Args) -> Result<()> {
-    install_signal_handlers()?;
+    lcmtypes::shutdown::install_shutdown_handler().context("installing the SIGINT/SIGTERM handler")?;
     let policy = if args.allow_nonzero_ttl { UrlPolicy::AllowNonzeroTtl } else { UrlPolicy::LocalOnly };
     let open_bus = || Lcm::from_url_or_env(args.url.as_deref(), policy).context("opening the LCM bus");
     match (&args.replay, &args.out) {
@@ -123,7 +98,7 @@ fn record(args: &Args, lcm: &mut Lcm, out: &Path, duration: Option<Duration>) ->
         let s = rec.summary_counts();
         spinner.set_message(format!("{} messages, {:.1} MB", s.0, s.1 as f64 / 1e6));
         spinner.tick();
-        STOP.load(Ordering::SeqCst) || duration.is_some_and(|d| start.elapsed() >= d)
+        lcmtypes::shutdown::shutdown_requested() || duration.is_some_and(|d| start.elapsed() >= d)
     })
     .with_context(|| format!("recording into {}", out.display()))?;
     spinner.finish_and_clear();
@@ -138,7 +113,7 @@ fn record(args: &Args, lcm: &mut Lcm, out: &Path, duration: Option<Duration>) ->
         out.display()
     );
     if args.json {
-        println!("{}", record_json(out, &summary, seconds, STOP.load(Ordering::SeqCst)));
+        println!("{}", record_json(out, &summary, seconds, lcmtypes::shutdown::shutdown_requested()));
     }
     Ok(())
 }
@@ -174,7 +149,7 @@ fn replay(args: &Args, lcm: &Lcm, input: &Path, messages: &[record::ReplayMessag
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} messages, {elapsed} ({msg})")
             .expect("valid template"),
     );
-    let summary = record::replay_with_progress(messages, &lcm.publisher(), args.speed, &STOP, |m| {
+    let summary = record::replay_with_progress(messages, &lcm.publisher(), args.speed, lcmtypes::shutdown::shutdown_flag(), |m| {
         bar.set_message(m.channel.clone());
         bar.inc(1);
     })
