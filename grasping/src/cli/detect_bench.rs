@@ -59,6 +59,13 @@ pub struct DetectBenchArgs {
     /// Folder of real chair meshes (OBJ, PLY, STL; one per file stem), e.g. ../shared/chairs.
     #[arg(long)]
     pub mesh_dir: Option<PathBuf>,
+    /// Folder of `chairlift-sim render` outputs, one sub-folder per chair named
+    /// like the chair with ':' as '_' (`dining_100/cam0.ply`, `ikea_agne_0010/…`):
+    /// where one exists, the observed cloud is the real render segmented by
+    /// `perception::segmentation` (as `chairlift-perception segment`) instead of
+    /// the simulated view.
+    #[arg(long)]
+    pub renders: Option<PathBuf>,
     /// Surface samples per chair before the visibility filter.
     #[arg(long, default_value_t = 60_000)]
     pub view_points: usize,
@@ -118,6 +125,8 @@ pub struct BenchRow {
     pub accepted: bool,
     pub observed_points: usize,
     pub template_grasps: usize,
+    /// Where the observed cloud came from: `render` (sim render + segment) or `view` (simulated view).
+    pub observation: String,
     /// Kept after transfer: re-closed and in force closure on the reconstruction.
     pub transferred: usize,
     /// Of those, re-closed on the TRUE chair mesh (opened gripper free, both pads
@@ -268,10 +277,29 @@ pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) ->
     Ok((count(0), [count(1), count(2), count(3)]))
 }
 
-/// One chair: view, detect, measure.
-pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &DetectParams, view_points: usize, seed: u64) -> anyhow::Result<BenchRow> {
+/// The segmented object cloud of a `chairlift-sim render` folder, if it holds both clouds.
+pub fn segmented_render(dir: &Path) -> anyhow::Result<Option<PointCloud>> {
+    let clouds = [dir.join("cam0.ply"), dir.join("cam1.ply")];
+    if !clouds.iter().all(|c| c.is_file()) {
+        return Ok(None);
+    }
+    let views = perception::segmentation::command::load_views(&clouds, None)?;
+    let seg = perception::segmentation::segment(&views, &perception::segmentation::SegmentParams::default()).with_context(|| format!("segmenting {}", dir.display()))?;
+    Ok(Some(seg.object))
+}
+
+/// One chair: view (or the segmented render under `renders`), detect, measure.
+pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &DetectParams, view_points: usize, seed: u64, renders: Option<&Path>) -> anyhow::Result<BenchRow> {
     let cameras: Vec<Point3<f64>> = CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
-    let observed = simulated_view(truth, &cameras, view_points, 0.02, seed);
+    let rendered = match renders {
+        Some(d) => segmented_render(&d.join(name.replace(':', "_")))?,
+        None => None,
+    };
+    let observation = if rendered.is_some() { "render" } else { "view" }.to_string();
+    let observed = match rendered {
+        Some(c) => c,
+        None => simulated_view(truth, &cameras, view_points, 0.02, seed),
+    };
     if observed.points.is_empty() {
         bail!("{name}: the cameras see nothing of it");
     }
@@ -296,6 +324,7 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
         confidence: g.confidence,
         accepted: g.accepted,
         observed_points: observed.points.len(),
+        observation,
         template_grasps: r.dropped.template_grasps,
         transferred: r.grasps.len(),
         force_closure_true,
@@ -388,7 +417,7 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         if subset.is_empty() {
             bail!("{name}: no template left after --leave-own-kind-out");
         }
-        rows.push(bench_chair(name, mesh, &subset, &p, a.view_points, a.seed)?);
+        rows.push(bench_chair(name, mesh, &subset, &p, a.view_points, a.seed, a.renders.as_deref())?);
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -397,13 +426,13 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         if a.json {
             writeln!(out, "{}", json!({ "rows": rows, "summary": summary(&rows) }))?;
         } else {
-            writeln!(out, "| chair | template | fit vs true mm | coverage | confidence | accepted | grasps transferred | in force closure on true chair | s |")?;
-            writeln!(out, "|---|---|---:|---:|---:|---|---:|---:|---:|")?;
+            writeln!(out, "| chair | cloud | template | fit vs true mm | fit estimate mm | coverage | confidence | accepted | grasps transferred (FC on reconstruction) | of those FC on true chair | s |")?;
+            writeln!(out, "|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|")?;
             for r in &rows {
                 writeln!(
                     out,
-                    "| {} | {} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
-                    r.chair, r.template, r.fit_true * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
+                    "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
+                    r.chair, r.observation, r.template, r.fit_true * 1e3, r.fit_surface * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
                     r.transferred, r.template_grasps, r.force_closure_true, r.seconds
                 )?;
             }
