@@ -88,7 +88,9 @@ struct ClWorld {
     world->getSolverInfo().m_numIterations = 50;
     // Two friction directions per contact point: with Bullet's default single
     // direction (along the sliding velocity, arbitrary at rest) a squeezed object
-    // creeps under a load perpendicular to it.
+    // creeps under a load perpendicular to it. (Remaining creep at 1.5-2x the
+    // Coulomb margin is a spin about the pad normal; see
+    // cl_object_set_spinning_friction and sim/src/physics/gripper.rs.)
     world->getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING | SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
   }
 
@@ -535,6 +537,14 @@ int cl_object_set_friction(ClWorld* w, int object, double friction) {
   if (!w->object_ok(object)) return CL_ERR_BAD_HANDLE;
   if (!is_fin(friction) || friction < 0) return CL_ERR_BAD_ARGUMENT;
   w->objects[object]->setFriction(friction);
+  return CL_OK;
+}
+
+int cl_object_set_spinning_friction(ClWorld* w, int object, double torsion_length) {
+  CHECK_WORLD
+  if (!w->object_ok(object)) return CL_ERR_BAD_HANDLE;
+  if (!is_fin(torsion_length) || torsion_length < 0) return CL_ERR_BAD_ARGUMENT;
+  w->objects[object]->setSpinningFriction(torsion_length);
   return CL_OK;
 }
 

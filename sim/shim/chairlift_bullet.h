@@ -75,6 +75,10 @@ int cl_motor_applied_impulse(ClWorld* w, int motor, double* impulse);
 int cl_mb_add_joint_limit(ClWorld* w, int mb, int link, double lower, double upper);
 
 int cl_object_set_friction(ClWorld* w, int object, double friction);
+/* Torsional (spinning) friction about the contact normal, as a length: the
+ * torque limit per contact point is this times its normal force. Bullet
+ * multiplies the values of the two objects, like the Coulomb coefficients. */
+int cl_object_set_spinning_friction(ClWorld* w, int object, double torsion_length);
 
 /* Contact points between objects a and b (both object ids) after the last step.
  * Per point CL_CONTACT_STRIDE doubles: p_on_a[3], p_on_b[3], normal[3] (unit, from

@@ -377,6 +377,16 @@ impl World {
         Ok(())
     }
 
+    /// Torsional friction about the contact normal (Bullet's spinning friction):
+    /// per contact point a torque limit of `torsion_length` × its normal force.
+    /// Bullet multiplies the values of the two objects of a pair.
+    pub fn set_spinning_friction(&mut self, object: ObjectId, torsion_length: f64) -> Result<(), PhysicsError> {
+        self.own(object.world, "set spinning friction")?;
+        // SAFETY: valid world pointer; index checked by the shim.
+        check("set spinning friction", unsafe { ffi::cl_object_set_spinning_friction(self.w(), object.id, torsion_length) })?;
+        Ok(())
+    }
+
     /// Build a multibody from its URDF-style description.
     pub fn add_multibody(&mut self, spec: &MultiBodySpec) -> Result<MultiBody, PhysicsError> {
         const CALL: &str = "multibody";

@@ -80,5 +80,6 @@ extern "C" {
     pub fn cl_motor_applied_impulse(w: *mut ClWorld, motor: c_int, impulse: *mut f64) -> c_int;
     pub fn cl_mb_add_joint_limit(w: *mut ClWorld, mb: c_int, link: c_int, lower: f64, upper: f64) -> c_int;
     pub fn cl_object_set_friction(w: *mut ClWorld, object: c_int, friction: f64) -> c_int;
+    pub fn cl_object_set_spinning_friction(w: *mut ClWorld, object: c_int, torsion_length: f64) -> c_int;
     pub fn cl_contacts(w: *mut ClWorld, a: c_int, b: c_int, out: *mut f64, max_points: c_int) -> c_int;
 }

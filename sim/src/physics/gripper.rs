@@ -33,6 +33,13 @@ pub struct GripperModel {
     pub max_force: f64,
     /// Closing speed of each pad (m/s).
     pub closing_speed: f64,
+    /// Torsional friction of a pad about its contact normal, as a length (m):
+    /// Bullet's spinning friction, per contact point a torque limit of this times
+    /// the point's normal force (times the other object's value, 1 for the chair).
+    /// Without it a squeezed object spins about the pad normal under a load far
+    /// below the Coulomb limit and slides while spinning (see
+    /// [`GripperModel::set_pad_friction`]).
+    pub pad_torsion: f64,
 }
 
 impl Default for GripperModel {
@@ -54,6 +61,7 @@ impl Default for GripperModel {
             pad_mass: 0.1,
             max_force: 125.0,
             closing_speed: 0.1,
+            pad_torsion: 0.0025,
         }
     }
 }
@@ -132,8 +140,109 @@ impl GripperModel {
     }
 }
 
+impl GripperModel {
+    /// Coulomb friction `mu` and the torsional friction [`GripperModel::pad_torsion`]
+    /// on both pads of a built gripper.
+    ///
+    /// Why the torsion: a box squeezed by two pads (4 contact points per face,
+    /// symmetric) and loaded by gravity starts to spin about the pad normal at
+    /// about 20 % of its Coulomb load (1 kg, 2 × 14.7 N × mu 0.5, gravity ramped
+    /// in 0.5 s: 3.8 rad/s about the normal, sliding 14-17 mm/s at 1.5-2 × the
+    /// Coulomb margin with 50 solver iterations, less with 20; how much depends
+    /// on details as small as the order the constraints were made in). Bullet's
+    /// sequential-impulse friction at the corner points does not hold the
+    /// torsional mode of a light body between two pads; a torsional friction
+    /// constraint on the normal axis does. 2.5 mm (a fifth of the mean radius of
+    /// the 30 × 40 mm pad patch) makes the threshold sharp: at 0.9 × the load the
+    /// box falls, at 1.1 × it holds (0.00 mm in 1 s), with 20 and 50 iterations.
+    pub fn set_pad_friction(
+        &self,
+        world: &mut super::bullet::World,
+        mb: &super::bullet::MultiBody,
+        links: &GripperLinks,
+        mu: f64,
+    ) -> Result<(), super::bullet::PhysicsError> {
+        for &p in &links.pads {
+            let o = mb.link_objects[p].ok_or_else(|| super::bullet::PhysicsError::BadArgument {
+                call: "pad friction",
+                detail: format!("link {p} of the multibody has no collider"),
+            })?;
+            world.set_friction(o, mu)?;
+            world.set_spinning_friction(o, self.pad_torsion)?;
+        }
+        Ok(())
+    }
+}
+
 /// Principal inertia of a solid box.
 pub fn box_inertia(mass: f64, h: Vector3<f64>) -> Vector3<f64> {
     let (x, y, z) = (2.0 * h.x, 2.0 * h.y, 2.0 * h.z);
     Vector3::new(y * y + z * z, x * x + z * z, x * x + y * y) * (mass / 12.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::bullet::World;
+    use crate::physics::mount::gantry_gripper;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    const DT: f64 = 1e-3;
+
+    /// A gantry gripper closing along world x on a free 1 kg, 8 cm box (no
+    /// gravity), then gravity ramped in over 0.5 s; how far the box slides down
+    /// relative to the palm in the next second.
+    fn squeeze_slide(force: f64, mu: f64, torsion: f64) -> f64 {
+        let mut world = World::new().unwrap();
+        world.set_gravity(Vector3::zeros()).unwrap();
+        let model = GripperModel { max_force: force, pad_torsion: torsion, ..Default::default() };
+        let (y, z) = (Vector3::x(), -Vector3::z());
+        let R = UnitQuaternion::from_basis_unchecked(&[y.cross(&z), y, z]);
+        let (spec, idx) = gantry_gripper(&model, Isometry3::from_parts(Translation3::new(0.0, 0.0, 1.0), R));
+        let g = world.add_multibody(&spec).unwrap();
+        let h = Vector3::new(0.04, 0.04, 0.04);
+        let shape = world.add_compound(&[(Shape::Box { half_extents: h }, Isometry3::identity())]).unwrap();
+        let body = world.add_rigid_body(shape, 1.0, box_inertia(1.0, h), &Isometry3::translation(0.0, 0.0, 1.0)).unwrap();
+        world.set_friction(body, 1.0).unwrap();
+        // same order of constraints as tests/physics_sanity.rs's squeeze rig
+        let axes: Vec<_> = (0..3).map(|j| world.add_motor(g.id, j, 1000.0 * DT).unwrap()).collect();
+        for &p in &idx.pads {
+            if torsion > 0.0 {
+                model.set_pad_friction(&mut world, &g, &idx, mu).unwrap();
+                world.set_spinning_friction(body, 1.0).unwrap();
+            } else {
+                world.set_friction(g.link_objects[p].unwrap(), mu).unwrap();
+            }
+            world.add_joint_limit(g.id, p, 0.0, model.stroke()).unwrap();
+            let m = world.add_motor(g.id, p, force * DT).unwrap();
+            world.set_motor(m, 0.0, 0.0, model.closing_speed, 1.0, force * DT).unwrap();
+        }
+        for m in axes {
+            world.set_motor(m, 0.0, 0.5, 0.0, 1.0, 1000.0 * DT).unwrap();
+        }
+        world.step(DT, 500).unwrap();
+        let rel = |w: &World| w.rigid_pose(body).unwrap().translation.z - w.link_pose(&g, Some(idx.palm)).unwrap().translation.z;
+        for k in 1..=50 {
+            world.set_gravity(Vector3::new(0.0, 0.0, -9.81 * k as f64 / 50.0)).unwrap();
+            world.step(DT, 10).unwrap();
+        }
+        let z0 = rel(&world);
+        world.step(DT, 1000).unwrap();
+        z0 - rel(&world)
+    }
+
+    #[test]
+    fn with_pad_torsion_the_squeeze_holds_iff_two_mu_f_exceeds_m_g() {
+        let mu = 0.5;
+        let f_min = 9.81 / (2.0 * mu);
+        let t = GripperModel::default().pad_torsion;
+        let below = squeeze_slide(0.9 * f_min, mu, t);
+        let above = squeeze_slide(1.1 * f_min, mu, t);
+        let margin = squeeze_slide(1.5 * f_min, mu, t);
+        let untwisted = squeeze_slide(1.5 * f_min, mu, 0.0);
+        eprintln!("slide in 1 s: 0.9x {below:.4} m, 1.1x {above:.5} m, 1.5x {margin:.5} m; 1.5x without torsion {untwisted:.5} m");
+        assert!(below > 0.1, "box held at 0.9 x the Coulomb load: slid {below} m");
+        assert!(above < 1e-3, "box slid {above} m at 1.1 x the Coulomb load");
+        assert!(margin < 1e-3, "box slid {margin} m at 1.5 x the Coulomb load");
+    }
 }

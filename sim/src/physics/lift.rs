@@ -89,8 +89,10 @@ pub(crate) fn floor_and_chair(chair: &ChairBody, cfg: &LiftConfig) -> Result<(Wo
     world.set_friction(floor, cfg.mu)?;
     let shape = world.add_compound(&chair.pieces)?;
     let body = world.add_rigid_body(shape, chair.mass, chair.inertia_diag, &chair.X_WI)?;
-    // Bullet multiplies the frictions of a pair: chair 1.0 × pad (or floor) mu
+    // Bullet multiplies the frictions of a pair: chair 1.0 × pad (or floor) mu;
+    // likewise the torsional friction: chair 1.0 × the pad's (floor: 0)
     world.set_friction(body, 1.0)?;
+    world.set_spinning_friction(body, 1.0)?;
     Ok((world, body))
 }
 
@@ -107,6 +109,7 @@ pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftC
         for o in mb.link_objects.iter().flatten() {
             world.set_friction(*o, cfg.mu)?;
         }
+        cfg.gripper.set_pad_friction(&mut world, &mb, &links, cfg.mu)?;
         let imp = cfg.mount_force * dt;
         let axes = [world.add_motor(mb.id, 0, imp)?, world.add_motor(mb.id, 1, imp)?, world.add_motor(mb.id, 2, imp)?];
         let f = cfg.gripper.max_force * dt;
