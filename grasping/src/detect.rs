@@ -324,8 +324,17 @@ pub fn prealign(points: &[Point3<f64>], normals: &[Vector3<f64>], observed: &[Po
     let c_t = Vector3::new((tlo.x + thi.x) / 2.0, (tlo.y + thi.y) / 2.0, 0.0);
     let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
     let turned: Vec<Point3<f64>> = points.iter().map(|p| Point3::from(c_t + rot * (p.coords - c_t))).collect();
-    let shift = footprint_shift(&turned, observed);
-    let (tlo, thi) = bounds(&turned);
+    // Compare like with like: the segmentation drops everything within its
+    // ground band (3 cm), so a desk chair's star base, its widest part, is not in
+    // the cloud; the template's footprint is taken over its points at or above
+    // the lowest observed height (without this the template was shrunk to the
+    // seat's width and the rendered desk chairs fitted at 20-32 mm).
+    let cut = observed.iter().map(|q| q.z).fold(f64::INFINITY, f64::min) - 0.005;
+    let above: Vec<Point3<f64>> = turned.iter().filter(|q| q.z >= cut).copied().collect();
+    let foot = if above.len() >= 10 { &above } else { &turned };
+    let shift = footprint_shift(foot, observed);
+    let (tlo, thi) = bounds(foot);
+    let thi = Vector3::new(thi.x, thi.y, bounds(&turned).1.z);
     let (olo, ohi) = bounds(observed);
     let s = if scale {
         let ratio = |o: f64, t: f64| if t > 1e-6 && o > 1e-6 { (o / t).clamp(0.5, 2.0) } else { 1.0 };
@@ -657,6 +666,19 @@ mod tests {
         // without the turn the copy is not recovered
         let (wrong, _) = prealign(&t, &n, &truth, 0.0, true);
         assert!(wrong.iter().zip(&truth).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max) > 0.1);
+    }
+
+    #[test]
+    fn prealign_ignores_template_parts_below_what_was_observed() {
+        // a seat ring (half-width 0.2 m at 0.45 m) on a wide base (0.35 m at the floor);
+        // the observation lost the base with the ground: the ring must not be shrunk
+        let ring = |h: f64, z: f64| (0..16).map(move |i| { let a = i as f64 * std::f64::consts::TAU / 16.0; Point3::new(h * a.cos(), h * a.sin(), z) });
+        let t: Vec<Point3<f64>> = ring(0.2, 0.45).chain(ring(0.35, 0.0)).collect();
+        let n: Vec<Vector3<f64>> = t.iter().map(|_| Vector3::z()).collect();
+        let observed: Vec<Point3<f64>> = ring(0.2, 0.45).collect();
+        let (moved, _) = prealign(&t, &n, &observed, 0.0, true);
+        let err = moved[..16].iter().zip(&observed).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+        assert!(err < 1e-9, "{err}");
     }
 
     #[test]
