@@ -1,6 +1,7 @@
 //! `detect --db DB --cloud O.ply [--json] [--seed S] [--png P]`: ranked dual grasps on an
 //! observed object cloud (DESIGN.md §6). JSON keys: `template`, `registration`
-//! (iterations, sigma2, seconds, residual, fit, coverage, confidence, accepted),
+//! (iterations, sigma2, seconds, residual, fit, fit_visible, fit_surface, coverage,
+//! confidence, accepted, refined),
 //! `grasps` (ranked; the show-db shape plus `reach`, `score`, `template_rank`),
 //! `dropped`, `scores` (every template), `seconds` (per step).
 
@@ -97,8 +98,8 @@ pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
             let g = &r.registration;
             writeln!(
                 out,
-                "template {} (residual {:.4} m, coverage {:.2}, confidence {:.2}{}); CPD {} iterations, {:.3} s",
-                r.template, g.residual, g.coverage, g.confidence, if g.accepted { "" } else { ", REFUSED" }, g.iterations, g.seconds
+                "template {} (surface fit {:.4} m, residual {:.4} m, coverage {:.2}, confidence {:.2}{}); CPD {} iterations, {:.3} s",
+                r.template, g.fit_surface, g.residual, g.coverage, g.confidence, if g.accepted { "" } else { ", REFUSED" }, g.iterations, g.seconds
             )?;
             let d = &r.dropped;
             writeln!(
