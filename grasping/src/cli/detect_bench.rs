@@ -42,7 +42,7 @@ use perception::registration::CpdParams;
 use crate::analysis::{analyse_grasp, Contact, ContactModel};
 use crate::database::Template;
 use crate::detect::{detect, DetectParams, DetectResult, CAMERAS};
-use crate::hypothesis::{close_fingers, ChairCollider};
+use crate::hypothesis::{close_fingers, ChairCollider, SimulationFailure};
 
 #[derive(Debug, clap::Args)]
 pub struct DetectBenchArgs {
@@ -132,8 +132,9 @@ pub struct BenchRow {
     /// Of those, re-closed on the TRUE chair mesh (opened gripper free, both pads
     /// touching) and in force closure there.
     pub force_closure_true: usize,
-    /// Why the others failed on the true chair: [open gripper collides, a pad misses, not force closure].
-    pub true_failures: [usize; 3],
+    /// Why the others failed on the true chair: [open gripper collides, a pad
+    /// closes without touching, a finger link touches before its pad, not force closure].
+    pub true_failures: [usize; 4],
     /// Why template grasps were dropped on the reconstruction.
     pub dropped: crate::detect::DropCounts,
     /// Every template's matching criterion value (m), database order.
@@ -249,7 +250,7 @@ fn surface_centroid(mesh: &TriMesh) -> Point3<f64> {
 /// gripper must not intersect it, both fingers must close onto it with their
 /// pads, and the four contacts must be in force closure (template friction,
 /// centre of mass at the true surface centroid).
-pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 3])> {
+pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 4])> {
     let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
     let com = surface_centroid(truth);
     let radius = truth.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
@@ -267,14 +268,15 @@ pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) ->
                 }
                 match close_fingers(&collider, gr, &a.X_WG) {
                     Ok((c, _)) => contacts.extend(c),
-                    Err(_) => return 2,
+                    Err(SimulationFailure::NoContact(_)) => return 2,
+                    Err(SimulationFailure::FingerLinkContact(_)) => return 3,
                 }
             }
-            if analyse_grasp(&contacts, &model).force_closure { 0 } else { 3 }
+            if analyse_grasp(&contacts, &model).force_closure { 0 } else { 4 }
         })
         .collect();
     let count = |k: usize| outcome.iter().filter(|o| **o == k).count();
-    Ok((count(0), [count(1), count(2), count(3)]))
+    Ok((count(0), [count(1), count(2), count(3), count(4)]))
 }
 
 /// The segmented object cloud of a `chairlift-sim render` folder, if it holds both clouds.
