@@ -152,6 +152,7 @@ mod tests {
     use super::*;
     use crate::physics::bullet::{Shape, World};
     use control::kinematics::UR10;
+    use nalgebra::Translation3;
     use rand::{Rng, SeedableRng};
 
     #[test]
@@ -256,6 +257,89 @@ mod tests {
             touching += hit as usize;
         }
         (world.joint_state(arm.id, 0).unwrap().0, touching)
+    }
+
+    /// Arm a sweeps about its base joint toward arm b, whose upper arm stands
+    /// where a's wrist passes: moving links of two multibodies collide and a stops.
+    #[test]
+    fn an_arm_sweeping_into_the_other_arm_is_stopped_by_it() {
+        const DT: f64 = 1e-3;
+        let model = GripperModel::default();
+        let q0 = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+        let (spec_a, idx) = ur10_with_gripper(Isometry3::identity(), &model);
+        let p_wrist = {
+            let mut w = World::new().unwrap();
+            let a = w.add_multibody(&spec_a).unwrap();
+            for j in 0..6 {
+                w.set_joint_position(a.id, j, q0[j]).unwrap();
+            }
+            w.link_pose(&a, Some(idx.joints[3])).unwrap().translation.vector
+        };
+        // arm b upright, reaching radially away from a, placed so that its upper
+        // arm tube (vertical at q0, 0.22 m beside b's base axis, on the side a comes
+        // from) stands 0.7 rad clockwise of a's wrist around a's base, a's wrist
+        // height at mid-tube; a sweeps clockwise
+        let yaw = -0.7;
+        let reach_x = flange_in_base(&q0).translation.x;
+        let out = p_wrist.y.atan2(p_wrist.x) + yaw + if reach_x < 0.0 { std::f64::consts::PI } else { 0.0 };
+        let R_b = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), out);
+        let p_tube_B = {
+            let (spec, _) = ur10_with_gripper(Isometry3::identity(), &model);
+            let mut w = World::new().unwrap();
+            let b = w.add_multibody(&spec).unwrap();
+            for j in 0..6 {
+                w.set_joint_position(b.id, j, q0[j]).unwrap();
+            }
+            w.link_pose(&b, Some(1)).unwrap() * nalgebra::Point3::new(-0.306, 0.0, 0.220941)
+        };
+        let p_target = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw) * p_wrist;
+        let p_b = p_target - R_b * p_tube_B.coords;
+        let angle = |p: &Vector3<f64>| p.y.atan2(p.x);
+        let (a_tube, a_base) = (angle(&p_target), angle(&p_b));
+        let cw = |x: f64| (angle(&p_wrist) - x).rem_euclid(std::f64::consts::TAU);
+        assert!(cw(a_tube) < cw(a_base), "b's base ({a_base:.2} rad) comes before its upper arm ({a_tube:.2} rad)");
+        let X_WB_b = Isometry3::from_parts(Translation3::from(p_b), R_b);
+        let (spec_b, _) = ur10_with_gripper(X_WB_b, &model);
+        let mut world = World::new().unwrap();
+        let a = world.add_multibody(&spec_a).unwrap();
+        let b = world.add_multibody(&spec_b).unwrap();
+        let (mut ma, mut mb) = (Vec::new(), Vec::new());
+        for j in 0..6 {
+            world.set_joint_position(a.id, j, q0[j]).unwrap();
+            world.set_joint_position(b.id, j, q0[j]).unwrap();
+            ma.push(world.add_motor(a.id, j, EFFORT[j] * DT).unwrap());
+            mb.push(world.add_motor(b.id, j, EFFORT[j] * DT).unwrap());
+        }
+        let a_b_contacts = |world: &mut World| {
+            let mut n = 0;
+            for oa in a.link_objects.iter().flatten() {
+                for ob in b.link_objects.iter().flatten() {
+                    n += world.contacts(*oa, *ob).unwrap().iter().filter(|c| c.distance < 1e-3 && c.impulse > 0.0).count();
+                }
+                if let Some(base) = b.base_object {
+                    assert!(world.contacts(*oa, base).unwrap().is_empty(), "arm a hit arm b's (static) base, not its links");
+                }
+            }
+            n
+        };
+        let mut touching = 0;
+        for k in 0..1500 {
+            let t = ((k + 1) as f64 * DT).min(1.2);
+            for j in 0..6 {
+                let (q, v) = if j == 0 { (-t, if t < 1.2 { -1.0 } else { 0.0 }) } else { (q0[j], 0.0) };
+                world.set_motor(ma[j], q, 0.2, v, 1.0, EFFORT[j] * DT).unwrap();
+                world.set_motor(mb[j], q0[j], 0.2, 0.0, 1.0, EFFORT[j] * DT).unwrap();
+            }
+            world.step(DT, 1).unwrap();
+            if k == 0 {
+                assert_eq!(a_b_contacts(&mut world), 0, "the arms touch before a moves");
+            }
+            touching += (a_b_contacts(&mut world) > 0) as usize;
+        }
+        let q_a = world.joint_state(a.id, 0).unwrap().0;
+        eprintln!("arm a stopped at {q_a:.3} rad, {touching} steps touching arm b");
+        assert!(touching > 100, "arms touched in only {touching} steps");
+        assert!(q_a > yaw, "arm a swept through arm b: base joint at {q_a} rad");
     }
 
     #[test]
