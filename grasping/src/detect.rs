@@ -427,6 +427,9 @@ fn assess(r: &perception::registration::CpdResult, visible: &[bool], observed: &
     }
 }
 
+/// Relative criterion margin within which yaw candidates count as tied.
+const YAW_TIE: f64 = 0.05;
+
 /// Step 1: pre-align every template ([`prealign`], best yaw), register its
 /// visible part by the coarse CPD, keep the best explanation.
 fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
@@ -441,7 +444,7 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
         };
         // pre-alignment: the yaw turn whose pre-aligned visible points explain the
         // observation best (the matching criterion before any CPD)
-        let mut pre: Option<(f64, Vec<Point3<f64>>, Vec<bool>)> = None;
+        let mut cands: Vec<(f64, Vec<Point3<f64>>, Vec<bool>)> = Vec::new();
         for k in 0..p.yaw_candidates.max(1) {
             let yaw = k as f64 * std::f64::consts::TAU / p.yaw_candidates.max(1) as f64;
             let (moved, normals) = if p.center_footprint || p.prealign_scale || k > 0 {
@@ -453,11 +456,13 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
             let seen: Vec<Point3<f64>> = moved.iter().zip(&visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
             let (res, _, fit) = score(&seen, observed, &p.matching);
             let c = p.matching.criterion_value(res, fit);
-            if pre.as_ref().is_none_or(|(b, _, _)| c < *b) {
-                pre = Some((c, moved, visible));
-            }
+            cands.push((c, moved, visible));
         }
-        let (_, moved, visible) = pre.expect("at least one yaw candidate");
+        // near-ties (a square stool is the same turned by 90°): the first turn,
+        // i.e. the template's own orientation, whose criterion is within YAW_TIE of the best
+        let best_c = cands.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+        let k = cands.iter().position(|c| c.0 <= best_c * (1.0 + YAW_TIE)).expect("at least one yaw candidate");
+        let (_, moved, visible) = cands.swap_remove(k);
         let r = register_visible(&moved, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
         let rep = assess(&r, &visible, observed, p);
         let (residual, coverage, fit, accepted) = (rep.residual, rep.coverage, rep.fit, rep.accepted);
