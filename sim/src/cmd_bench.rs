@@ -21,7 +21,7 @@ pub struct Args {
     /// Also run every OBJ/STL/PLY chair mesh in this directory (e.g. ../shared/chairs).
     #[arg(long)]
     pub mesh_dir: Option<PathBuf>,
-    /// Grasp database (`chairlift-grasping build-db`, one template per kind).
+    /// Grasp database (`chairlift-grasping build-db`; scripts/demo.sh makes out/demo/db.clgrasp, a template per kind and two more).
     #[arg(long)]
     pub db: PathBuf,
     /// Seeds the chairs, the camera noise and the registration.
