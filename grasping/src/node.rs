@@ -30,7 +30,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use lcmtypes::channels;
-use lcmtypes::transport::{BusError, Lcm, Publisher};
+use lcmtypes::transport::{error_chain, BusError, Lcm, Publisher};
 use nalgebra::Point3;
 
 use perception::node::{utime_now, Heartbeat};
@@ -143,18 +143,9 @@ impl GraspingNode {
     /// at most `timeout` for a new one), detect on the newest cloud received, send
     /// the heartbeat if due. Only a failure to publish is an error; bad input is logged.
     pub fn step(&mut self, lcm: &mut Lcm, timeout: Duration) -> Result<(), BusError> {
-        let deadline = Instant::now() + timeout;
-        for _ in 0..64 {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match lcm.handle_timeout(left) {
-                Ok(true) => {}
-                Ok(false) => break,
-                Err(e @ (BusError::Decode { .. } | BusError::HandlerPanic { .. })) => {
-                    self.stats.bad_messages += 1;
-                    self.log(format!("ignoring a message: {}", error_chain(&e)));
-                }
-                Err(e) => return Err(e),
-            }
+        for e in lcm.serve(timeout, 64)? {
+            self.stats.bad_messages += 1;
+            self.log(format!("ignoring a message: {}", error_chain(&e)));
         }
         let received = std::mem::take(&mut *self.inbox.lock().unwrap_or_else(|e| e.into_inner()));
         let mut newest: Option<(i64, Vec<Point3<f64>>)> = None;
@@ -224,16 +215,6 @@ impl GraspingNode {
     }
 }
 
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        cur = c.source();
-    }
-    s
-}
 
 /// The points of a `point_cloud_t` in the world frame, checked: frame "world",
 /// 0 or one normal per point, finite coordinates. An empty cloud passes (its

@@ -177,6 +177,18 @@ pub fn effective_url(url: &str) -> String {
     format!("{url}{sep}recv_buf_size={UDPM_RECV_BUF_SIZE}")
 }
 
+/// `e` and its sources, "outer: inner: innermost", for one log line.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        cur = c.source();
+    }
+    s
+}
+
 /// One received message as liblcm delivers it.
 #[derive(Debug, Clone, Copy)]
 pub struct RawMessage<'a> {
@@ -411,6 +423,24 @@ impl Lcm {
             Some(e) if e.kind() == std::io::ErrorKind::Interrupted => Ok(false),
             Some(e) => Err(BusError::Handle(e)),
         }
+    }
+
+    /// One serving round of a process: every message already waiting (at most
+    /// `max`, so a flood cannot starve the caller), then up to `timeout` for more.
+    /// Messages that did not decode or whose handler panicked come back as a list —
+    /// the process logs them and keeps serving; any other bus error ends the round.
+    pub fn serve(&mut self, timeout: Duration, max: usize) -> Result<Vec<BusError>, BusError> {
+        let deadline = Instant::now() + timeout;
+        let mut bad = Vec::new();
+        for _ in 0..max {
+            match self.handle_timeout(deadline.saturating_duration_since(Instant::now())) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e @ (BusError::Decode { .. } | BusError::HandlerPanic { .. })) => bad.push(e),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(bad)
     }
 
     /// Handles messages until `done()` is true or `timeout` has passed; returns

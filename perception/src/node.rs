@@ -24,7 +24,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use lcmtypes::channels;
-use lcmtypes::transport::{BusError, Lcm, Publisher};
+use lcmtypes::transport::{error_chain, BusError, Lcm, Publisher};
 
 use crate::depth::{depth_to_cloud, frame_from_msg, CameraInfo, DepthFrame};
 use crate::segmentation::{segment, SegmentParams, Segmentation, View};
@@ -184,20 +184,11 @@ impl PerceptionNode {
     /// at most `timeout` for a new one), process the frames received, send the
     /// heartbeat if due. Only a failure to publish is an error; bad input is logged.
     pub fn step(&mut self, lcm: &mut Lcm, timeout: Duration) -> Result<(), BusError> {
-        let deadline = Instant::now() + timeout;
         // Every message already waiting (bounded, so a flood cannot starve the
         // pairing), then at most `timeout` for more.
-        for _ in 0..64 {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match lcm.handle_timeout(left) {
-                Ok(true) => {}
-                Ok(false) => break,
-                Err(e @ (BusError::Decode { .. } | BusError::HandlerPanic { .. })) => {
-                    self.stats.bad_messages += 1;
-                    self.log(format!("ignoring a message: {}", error_chain(&e)));
-                }
-                Err(e) => return Err(e),
-            }
+        for e in lcm.serve(timeout, 64)? {
+            self.stats.bad_messages += 1;
+            self.log(format!("ignoring a message: {}", error_chain(&e)));
         }
         let received = std::mem::take(&mut *self.inbox.lock().unwrap_or_else(|e| e.into_inner()));
         for (camera, msg) in received {
@@ -269,16 +260,6 @@ impl PerceptionNode {
     }
 }
 
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        cur = c.source();
-    }
-    s
-}
 
 /// The object cloud (world frame, with normals) as `point_cloud_t`.
 pub fn cloud_msg(seg: &Segmentation, utime: i64) -> lcmtypes::PointCloud {

@@ -53,7 +53,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use lcmtypes::channels::{self, channel};
-use lcmtypes::transport::{BusError, Lcm, Publisher};
+use lcmtypes::transport::{error_chain, BusError, Lcm, Publisher};
 use lcmtypes::{GripperCommand, GripperState, JointSetpoint, JointState};
 
 use crate::physics::cell::{GripperAction, GripperReading, JointReading, Joints, RobotCell, ARMS};
@@ -477,16 +477,6 @@ fn gripper_action(arm: usize, m: &GripperCommand, max_opening: f64) -> Result<Op
     }))
 }
 
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        cur = c.source();
-    }
-    s
-}
 
 #[cfg(test)]
 mod tests {
