@@ -44,8 +44,9 @@ const HEADER: usize = 20;
 /// Why a database could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum DatabaseError {
-    #[error("{path}: cannot read or write: {source}")]
-    Io { path: String, source: std::io::Error },
+    // the cause is in the message, not a `source` (an error chain would print it twice)
+    #[error("{path}: cannot read or write: {error}")]
+    Io { path: String, error: std::io::Error },
     #[error("{path}: not a chairlift grasp database (bad magic bytes)")]
     Foreign { path: String },
     #[error("{path}: database format version {found} is not supported (this build reads versions {OLDEST_READABLE_VERSION} to {FORMAT_VERSION})")]
@@ -213,7 +214,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<Vec<Template>, DatabaseError> {
 pub fn load_database(path: impl AsRef<Path>) -> Result<Database, DatabaseError> {
     let p = path.as_ref();
     let name = p.display().to_string();
-    let bytes = std::fs::read(p).map_err(|source| DatabaseError::Io { path: name.clone(), source })?;
+    let bytes = std::fs::read(p).map_err(|error| DatabaseError::Io { path: name.clone(), error })?;
     decode_database(&bytes, &name)
 }
 
@@ -230,7 +231,7 @@ pub fn save_database(path: impl AsRef<Path>, db: &Database) -> Result<(), Databa
 /// Temporary file in the same folder, then rename.
 fn write_atomically(p: &Path, bytes: &[u8]) -> Result<(), DatabaseError> {
     let name = p.display().to_string();
-    let io = |source| DatabaseError::Io { path: name.clone(), source };
+    let io = |error| DatabaseError::Io { path: name.clone(), error };
     let file_name = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "db".into());
     let tmp = p.with_file_name(format!(".{file_name}.tmp-{}", std::process::id()));
     let result = (|| {

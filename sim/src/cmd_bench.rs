@@ -11,7 +11,6 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use sim::episode::bench::{bench, mesh_chairs, procedural_chairs, BenchReport};
-use sim::episode::EpisodeConfig;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -21,15 +20,8 @@ pub struct Args {
     /// Also run every OBJ/STL/PLY chair mesh in this directory (e.g. ../shared/chairs).
     #[arg(long)]
     pub mesh_dir: Option<PathBuf>,
-    /// Grasp database (`chairlift-grasping build-db`; scripts/demo.sh makes out/demo/db.clgrasp, a template per kind and two more).
-    #[arg(long)]
-    pub db: PathBuf,
-    /// Seeds the chairs, the camera noise and the registration.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Chair mass (kg).
-    #[arg(long, default_value_t = 6.0)]
-    pub mass: f64,
+    #[command(flatten)]
+    pub common: super::cmd_episode::Common,
     /// Print rows and summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -93,21 +85,19 @@ pub fn markdown(r: &BenchReport) -> String {
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
-    super::cmd_episode::check_mass(a.mass)?;
     let n = parse_chairs(&a.chairs)?;
-    let mut chairs = procedural_chairs(n, a.seed);
+    let mut chairs = procedural_chairs(n, a.common.seed);
     if let Some(dir) = &a.mesh_dir {
         chairs.extend(mesh_chairs(dir).with_context(|| format!("--mesh-dir {}", dir.display()))?);
     }
     if chairs.is_empty() {
         bail!("no chairs: --chairs procedural:0 and no --mesh-dir");
     }
-    let templates = grasping::database::load(&a.db).with_context(|| format!("--db {}", a.db.display()))?;
-    let cfg = EpisodeConfig { seed: a.seed, ..Default::default() };
+    let (templates, cfg) = a.common.load()?;
     let bar = indicatif::ProgressBar::new(chairs.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} chairs, {elapsed} {msg}").expect("template"));
     let mut lifted = 0;
-    let report = bench(&chairs, &templates, &cfg, a.mass, |_, row| {
+    let report = bench(&chairs, &templates, &cfg, a.common.mass, |_, row| {
         lifted += row.lifted as usize;
         bar.set_message(format!("{lifted} lifted, last {} {}", row.chair, if row.lifted { "lifted" } else { "failed" }));
         bar.inc(1);

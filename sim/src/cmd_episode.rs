@@ -22,21 +22,37 @@ pub struct Args {
     /// Chair mesh (OBJ, STL, PLY; metres, z up, facing +x), put on the floor at the origin.
     #[arg(long)]
     pub mesh: Option<PathBuf>,
-    /// Grasp database (`chairlift-grasping build-db`).
-    #[arg(long)]
-    pub db: PathBuf,
-    /// Seeds the camera noise and the registration.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Chair mass (kg).
-    #[arg(long, default_value_t = 6.0)]
-    pub mass: f64,
+    #[command(flatten)]
+    pub common: Common,
     /// Write episode.json and the pictures here.
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What `episode` and `bench` share.
+#[derive(clap::Args)]
+pub struct Common {
+    /// Grasp database (`chairlift-grasping build-db`; scripts/demo.sh makes out/demo/db.clgrasp, a template per kind and two more).
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Seeds the camera noise and the registration (and `bench`'s chairs).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Chair mass (kg).
+    #[arg(long, default_value_t = 6.0)]
+    pub mass: f64,
+}
+
+impl Common {
+    /// The database's templates and the episode settings, after checking the parameters.
+    pub fn load(&self) -> Result<(Vec<grasping::database::Template>, EpisodeConfig)> {
+        check_mass(self.mass)?;
+        let templates = grasping::database::load(&self.db).with_context(|| format!("--db {}", self.db.display()))?;
+        Ok((templates, EpisodeConfig { seed: self.seed, ..Default::default() }))
+    }
 }
 
 pub fn source(chair: &Option<geometry::ChairSpec>, mesh: &Option<PathBuf>) -> Result<ChairSource> {
@@ -100,11 +116,9 @@ fn line(r: &sim::episode::EpisodeReport) -> String {
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
-    check_mass(a.mass)?;
     let source = source(&a.chair, &a.mesh)?;
-    let templates = grasping::database::load(&a.db).with_context(|| format!("--db {}", a.db.display()))?;
-    let chair = WorldChair::load(&source, a.mass)?;
-    let cfg = EpisodeConfig { seed: a.seed, ..Default::default() };
+    let (templates, cfg) = a.common.load()?;
+    let chair = WorldChair::load(&source, a.common.mass)?;
     let ep = run_episode(&chair, &templates, &cfg).context("physics")?;
     if let Some(dir) = &a.out_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("--out-dir {}", dir.display()))?;
