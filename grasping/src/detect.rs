@@ -53,6 +53,8 @@ use crate::database::Template;
 use crate::hypothesis::collision::grippers_collide;
 use crate::hypothesis::{close_fingers, ChairCollider};
 use crate::synthesis::{ArmGrasp, DualGrasp};
+use crate::gripper::GripperParams;
+use crate::transfer::robust::tolerates_shift;
 use crate::transfer::{transfer_pose, warp_mesh, Warp, WarpOrder};
 
 /// The cameras of DESIGN.md §1 (world frame).
@@ -93,6 +95,10 @@ pub struct DetectParams {
     pub w_reach: f64,
     /// Remove unreachable grasps instead of listing them after the reachable ones.
     pub only_reachable: bool,
+    /// Registration error (m) a grasp must tolerate to rank before the others of
+    /// its reachability (0: no check). Measured: grasps at a part's edge closed on
+    /// the reconstruction and on air on the true chair.
+    pub robust_shift: f64,
 }
 
 impl Default for DetectParams {
@@ -113,6 +119,7 @@ impl Default for DetectParams {
             reach: Some(ReachConfig::default()),
             w_reach: 1.0,
             only_reachable: false,
+            robust_shift: 0.008,
         }
     }
 }
@@ -191,6 +198,9 @@ pub struct DetectedGrasp {
     /// Rank of the grasp in the template's database list.
     pub template_rank: usize,
     pub reach: Option<DualReach>,
+    /// Both grippers still close on the reconstruction with their TCPs shifted by
+    /// ±`DetectParams::robust_shift` (`transfer::robust`); false when the check is off.
+    pub robust: bool,
     /// Ranking score: Q + w_reach · Q_reach.
     pub score: f64,
 }
@@ -268,6 +278,9 @@ fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) 
     }
     if !(p.w_reach.is_finite() && p.w_reach >= 0.0) {
         return Err(DetectError::Parameter(format!("w_reach = {} must be non-negative", p.w_reach)));
+    }
+    if !(p.robust_shift.is_finite() && (0.0..=0.05).contains(&p.robust_shift)) {
+        return Err(DetectError::Parameter(format!("robust_shift = {} m must be in [0, 0.05]", p.robust_shift)));
     }
     if p.warp_k == 0 {
         return Err(DetectError::Parameter("warp_k must be at least 1".into()));
@@ -550,7 +563,14 @@ fn transfer_dual(g: &DualGrasp, t: &Template, warp: &Warp, collider: &ChairColli
 }
 
 /// Step 4: reachability, score, order.
-fn rank(grasps: Vec<(usize, DualGrasp)>, recon: &geometry::TriMesh, p: &DetectParams, dropped: &mut DropCounts) -> Result<Vec<DetectedGrasp>, DetectError> {
+fn rank(
+    grasps: Vec<(usize, DualGrasp)>,
+    recon: &geometry::TriMesh,
+    collider: &ChairCollider,
+    gripper: &GripperParams,
+    p: &DetectParams,
+    dropped: &mut DropCounts,
+) -> Result<Vec<DetectedGrasp>, DetectError> {
     let mut out: Vec<DetectedGrasp> = match &p.reach {
         Some(cfg) => {
             let obstacle = ChairObstacle::from_mesh(recon).map_err(|e| DetectError::Template { name: "reconstruction".into(), message: e.to_string() })?;
@@ -560,13 +580,22 @@ fn rank(grasps: Vec<(usize, DualGrasp)>, recon: &geometry::TriMesh, p: &DetectPa
                 .map(|(rank, g)| {
                     let reach = assess_dual(&scene, &[g.arms[0].X_WG, g.arms[1].X_WG], [None, None], cfg);
                     let score = g.q + p.w_reach * reach.q_reach;
-                    DetectedGrasp { grasp: g, template_rank: rank, reach: Some(reach), score }
+                    DetectedGrasp { grasp: g, template_rank: rank, reach: Some(reach), robust: false, score }
                 })
                 .collect()
         }
-        None => grasps.into_iter().map(|(rank, g)| DetectedGrasp { score: g.q, grasp: g, template_rank: rank, reach: None }).collect(),
+        None => grasps.into_iter().map(|(rank, g)| DetectedGrasp { score: g.q, grasp: g, template_rank: rank, reach: None, robust: false }).collect(),
     };
-    out.sort_by(|a, b| b.reachable().cmp(&a.reachable()).then(b.score.total_cmp(&a.score)).then(a.template_rank.cmp(&b.template_rank)));
+    if p.robust_shift > 0.0 {
+        out.par_iter_mut().for_each(|g| g.robust = tolerates_shift(collider, gripper, &g.grasp, p.robust_shift));
+    }
+    out.sort_by(|a, b| {
+        b.reachable()
+            .cmp(&a.reachable())
+            .then(b.robust.cmp(&a.robust))
+            .then(b.score.total_cmp(&a.score))
+            .then(a.template_rank.cmp(&b.template_rank))
+    });
     if p.only_reachable && p.reach.is_some() {
         let before = out.len();
         out.retain(|g| g.reachable());
@@ -612,7 +641,7 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     }
     let t2 = Instant::now();
 
-    let grasps = rank(kept, &recon, p, &mut dropped)?;
+    let grasps = rank(kept, &recon, &collider, &t.gripper, p, &mut dropped)?;
     let t3 = Instant::now();
     let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
     Ok(DetectResult {

@@ -24,6 +24,11 @@ pub struct Args {
     pub mesh: Option<PathBuf>,
     #[command(flatten)]
     pub common: Common,
+    /// `direct`: the stages as function calls (pictures, per-stage report);
+    /// `memq`: the process set's nodes on one in-process memq:// bus, stepped in
+    /// turn and followed by the simulator's episode monitor (stage lines).
+    #[arg(long, default_value = "direct", value_parser = ["direct", "memq"])]
+    pub bus: String,
     /// Write episode.json and the pictures here.
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
@@ -115,10 +120,52 @@ fn line(r: &sim::episode::EpisodeReport) -> String {
     )
 }
 
+/// `--bus memq`: the node set in one process; the monitor's stage lines on stderr
+/// (stdout with neither --json nor an out-dir), the verdict in the JSON.
+fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Template]) -> Result<ExitCode> {
+    if a.out_dir.is_some() {
+        bail!("--out-dir: the pictures come from --bus direct");
+    }
+    let json = a.json;
+    let ep = sim::episode::memq::run_memq_episode(chair, templates, a.common.seed, "", |l| {
+        if json {
+            eprintln!("{l}");
+        } else {
+            println!("{l}");
+        }
+    })
+    .context("one-process bus episode")?;
+    let v = &ep.verdict_numbers;
+    if !json {
+        println!("{}: {}", chair.name, ep.verdict);
+    }
+    if json {
+        let out = serde_json::json!({
+            "chair": chair.name,
+            "bus": "memq",
+            "lifted": ep.lifted,
+            "reason": if ep.lifted { String::new() } else if ep.reached_done { v.reason.clone() } else { ep.lines.last().cloned().unwrap_or_default() },
+            "seconds": {"wall": ep.wall_seconds, "simulated": ep.sim_seconds},
+            "lift_height": v.lift_height,
+            "tilt_deg": v.tilt_deg,
+            "max_slip": v.slip.iter().flatten().copied().fold(0.0, f64::max),
+            "peak_contact_force": v.peak_contact_force,
+            "verdict": v,
+            "stages": ep.lines,
+            "setpoints": ep.setpoints,
+        });
+        writeln!(std::io::stdout(), "{}", serde_json::to_string_pretty(&out)?).context("writing JSON to stdout")?;
+    }
+    Ok(if ep.lifted { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
 pub fn run(a: Args) -> Result<ExitCode> {
     let source = source(&a.chair, &a.mesh)?;
     let (templates, cfg) = a.common.load()?;
     let chair = WorldChair::load(&source, a.common.mass)?;
+    if a.bus == "memq" {
+        return run_memq(&a, &chair, &templates);
+    }
     let ep = run_episode(&chair, &templates, &cfg).context("physics")?;
     if let Some(dir) = &a.out_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("--out-dir {}", dir.display()))?;

@@ -51,6 +51,7 @@ pub fn result_json(r: &DetectResult) -> Value {
             let mut v = dual_json(&g.grasp, [arms[0].map(|a| a.name()), arms[1].map(|a| a.name())]);
             v["score"] = json!(g.score);
             v["template_rank"] = json!(g.template_rank);
+            v["robust"] = json!(g.robust);
             v["reachable"] = json!(g.reach.as_ref().map(|x| x.reachable));
             v["q_reach"] = json!(g.reach.as_ref().map(|x| x.q_reach));
             v["reach"] = serde_json::to_value(&g.reach).unwrap_or(Value::Null);

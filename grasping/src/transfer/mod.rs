@@ -8,9 +8,12 @@
 //!   with z first; contact normals by the inverse-transpose Jacobian.
 //! - [`reconstruct`]: the observed chair's mesh as the template mesh warped by
 //!   F, and its distance to a true surface.
+//! - [`robust`]: whether a transferred grasp still closes with its TCP shifted
+//!   by the registration's error.
 
 pub mod orientation;
 pub mod reconstruct;
+pub mod robust;
 pub mod warp;
 
 pub use orientation::{transfer_contact, transfer_pose, transfer_rotation, TransferError};

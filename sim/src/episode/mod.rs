@@ -25,7 +25,7 @@ pub mod execute;
 pub mod runner;
 pub mod bench;
 pub mod picture;
-pub mod robust;
+pub mod memq;
 
 pub use bench::{bench, BenchChair, BenchReport, BenchRow, BenchSummary};
 pub use chair::{ChairSource, WorldChair};

@@ -17,7 +17,6 @@ use serde::Serialize;
 
 use super::chair::WorldChair;
 use super::execute::{execute, Execution, PhaseTimes};
-use super::robust::robust_order;
 use crate::camera::{render_scene, KinectModel};
 use crate::node::frame_seed;
 use crate::physics::bullet::PhysicsError;
@@ -65,8 +64,6 @@ pub struct EpisodeConfig {
     pub hold_s: f64,
     /// Ranked grasps tried by the planner before giving up.
     pub max_plan_attempts: usize,
-    /// Registration error a grasp must tolerate to be tried first (m, see `robust.rs`).
-    pub robust_shift: f64,
 }
 
 impl Default for EpisodeConfig {
@@ -81,7 +78,6 @@ impl Default for EpisodeConfig {
             verdict: VerdictParams::default(),
             hold_s: 2.5,
             max_plan_attempts: 20,
-            robust_shift: 0.008,
         }
     }
 }
@@ -119,7 +115,7 @@ pub struct EpisodeReport {
     pub grasps_transferred: usize,
     /// Transferred grasps both arms reach (detect's reach ranking).
     pub grasps_reachable: usize,
-    /// Transferred grasps that tolerate `robust_shift` of registration error.
+    /// Transferred grasps that tolerate `DetectParams::robust_shift` of registration error.
     pub grasps_robust: usize,
     pub reachable: bool,
     /// Rank (in detect's list) of the grasp that was planned and executed.
@@ -276,14 +272,10 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
         return finish(report, seconds, art, Some(Stage::Detect), "no transferred grasp closes on the reconstruction".into());
     }
     report.detected = true;
-    // 4. plan: grasps that tolerate the registration error first
-    let gripper = templates[result.template_index].gripper;
-    let planned = timed(&mut seconds.plan, || {
-        let (order, robust) = robust_order(&result.reconstruction, &gripper, &result.grasps, cfg.robust_shift);
-        (plan_ranked(&result, &order, &cfg.plan, cfg.max_plan_attempts), robust)
-    });
-    let (planned, robust) = planned;
-    report.grasps_robust = robust;
+    // 4. plan, in detect's order (reachable, then robust to the registration error, then score)
+    report.grasps_robust = result.grasps.iter().filter(|g| g.robust).count();
+    let order: Vec<usize> = (0..result.grasps.len()).collect();
+    let planned = timed(&mut seconds.plan, || plan_ranked(&result, &order, &cfg.plan, cfg.max_plan_attempts));
     let (rank, plan) = match planned {
         Ok((rank, plan, tried)) => {
             report.plan_attempts = tried;

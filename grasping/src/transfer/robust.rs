@@ -7,18 +7,20 @@
 //! again on the reconstruction with its TCP shifted by ±`shift` along the pad's
 //! two in-plane axes (TCP x and z): a grasp that still closes with both pads in
 //! all four shifted poses tolerates a registration error of that size. The
-//! planner tries robust grasps first, in detect's order, then the rest.
+//! detection ranks robust grasps before the others (after reachability), so the
+//! planner — in the episode runner and in the controller process alike — tries
+//! them first.
 #![allow(non_snake_case)]
 
-use grasping::detect::DetectedGrasp;
-use grasping::gripper::GripperParams;
-use grasping::hypothesis::{close_fingers, ChairCollider};
+use crate::gripper::GripperParams;
+use crate::hypothesis::{close_fingers, ChairCollider};
+use crate::synthesis::DualGrasp;
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 /// Whether both grippers of `g` still close on `collider` with their TCPs shifted by
 /// ±`shift` (m) along TCP x and along TCP z.
-pub fn tolerates_shift(collider: &ChairCollider, gripper: &GripperParams, g: &DetectedGrasp, shift: f64) -> bool {
-    g.grasp.arms.iter().all(|a| {
+pub fn tolerates_shift(collider: &ChairCollider, gripper: &GripperParams, g: &DualGrasp, shift: f64) -> bool {
+    g.arms.iter().all(|a| {
         [Vector3::x(), -Vector3::x(), Vector3::z(), -Vector3::z()].iter().all(|d| {
             let X_WG = a.X_WG * Isometry3::from_parts(Translation3::from(d * shift), nalgebra::UnitQuaternion::identity());
             close_fingers(collider, gripper, &X_WG).is_ok()
@@ -26,23 +28,12 @@ pub fn tolerates_shift(collider: &ChairCollider, gripper: &GripperParams, g: &De
     })
 }
 
-/// Indices of `grasps`: the ones tolerating `shift` first (stable), then the others;
-/// and how many are robust.
-pub fn robust_order(reconstruction: &geometry::TriMesh, gripper: &GripperParams, grasps: &[DetectedGrasp], shift: f64) -> (Vec<usize>, usize) {
-    let Ok(collider) = ChairCollider::new(reconstruction) else { return ((0..grasps.len()).collect(), 0) };
-    let ok: Vec<bool> = grasps.iter().map(|g| tolerates_shift(&collider, gripper, g, shift)).collect();
-    let mut order: Vec<usize> = (0..grasps.len()).filter(|&i| ok[i]).collect();
-    let robust = order.len();
-    order.extend((0..grasps.len()).filter(|&i| !ok[i]));
-    (order, robust)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::Contact;
+    use crate::synthesis::ArmGrasp;
     use geometry::TriMesh;
-    use grasping::analysis::Contact;
-    use grasping::synthesis::{ArmGrasp, DualGrasp};
     use nalgebra::Point3;
 
     fn box_mesh(lo: Point3<f64>, hi: Point3<f64>) -> TriMesh {
@@ -53,10 +44,10 @@ mod tests {
         TriMesh { vertices: v, triangles: t }
     }
 
-    fn grasp_at(X_WG: Isometry3<f64>) -> DetectedGrasp {
+    fn grasp_at(X_WG: Isometry3<f64>) -> DualGrasp {
         let c = Contact { p: Point3::origin(), n: Vector3::z() };
         let arm = ArmGrasp { X_WG, contacts: [c, c], closed_y: [0.0, 0.0] };
-        DetectedGrasp { grasp: DualGrasp { q: 1.0, v1: 0.0, epsilon: 0.0, arms: [arm.clone(), arm] }, template_rank: 0, reach: None, score: 1.0 }
+        DualGrasp { q: 1.0, v1: 0.0, epsilon: 0.0, arms: [arm.clone(), arm] }
     }
 
     /// A 4 cm bar along x, 4 cm thick in y, long in z: a gripper closing along y
@@ -70,7 +61,9 @@ mod tests {
         let R = nalgebra::UnitQuaternion::from_basis_unchecked(&[-Vector3::z(), Vector3::y(), Vector3::x()]);
         let middle = grasp_at(Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.0), R));
         let end = grasp_at(Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.3 + 0.012), R));
-        let (order, robust) = robust_order(&bar, &gripper, &[end, middle], 0.01);
-        assert_eq!((order, robust), (vec![1, 0], 1));
+        let collider = ChairCollider::new(&bar).unwrap();
+        assert!(tolerates_shift(&collider, &gripper, &middle, 0.01));
+        assert!(!tolerates_shift(&collider, &gripper, &end, 0.01));
+        assert!(tolerates_shift(&collider, &gripper, &end, 0.0), "unshifted, the pads still catch the end");
     }
 }
