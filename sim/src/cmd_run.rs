@@ -18,14 +18,14 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use geometry::ChairSpec;
 use lcmtypes::channels::{self, channel};
 use lcmtypes::transport::{Lcm, Publisher, UrlPolicy};
-use lcmtypes::{DualGrasp, DualGraspSet, EpisodeStatus, Heartbeat as HeartbeatMsg, PointCloud};
+use lcmtypes::EpisodeStatus;
 use perception::node::{install_shutdown_handler, shutdown_requested, utime_now, Heartbeat};
 use sim::camera::KinectModel;
 use sim::node::depth_publisher::PROCESS_NAME;
@@ -250,43 +250,13 @@ fn relay_depth(cam: &mut Lcm, prefix: &str, out: Publisher) -> Result<()> {
 }
 
 /// What the monitor's subscriptions saw, converted to events.
-type Seen = Arc<Mutex<Vec<MonitorEvent>>>;
-
-fn watch(lcm: &mut Lcm, prefix: &str, episode_id: &str) -> Result<Seen> {
-    let seen: Seen = Arc::default();
-    let push = |seen: &Seen, e: MonitorEvent| seen.lock().unwrap_or_else(|p| p.into_inner()).push(e);
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<HeartbeatMsg, _>(&channel(prefix, channels::HEARTBEAT), move |_, m| push(&s, MonitorEvent::Heartbeat { process: m.process }))?;
-    let s = Arc::clone(&seen);
-    let own = episode_id.to_string();
-    lcm.subscribe::<EpisodeStatus, _>(&channel(prefix, channels::EPISODE_STATUS), move |_, m| {
-        let ok = m.outcome != EpisodeStatus::OUTCOME_FAILURE;
-        if m.episode_id != own {
-            match m.stage {
-                EpisodeStatus::STAGE_SEGMENT => push(&s, MonitorEvent::SegmentStatus { ok, reason: m.reason }),
-                EpisodeStatus::STAGE_DETECT => push(&s, MonitorEvent::DetectStatus { ok, reason: m.reason }),
-                _ => {}
-            }
-        }
-    })?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<PointCloud, _>(&channel(prefix, channels::CLOUD_CHAIR), move |_, m| push(&s, MonitorEvent::Cloud { points: m.points.len() }))?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<DualGraspSet, _>(&channel(prefix, channels::GRASPS), move |_, m| {
-        push(&s, MonitorEvent::Grasps { template: m.template_name.clone(), count: m.grasps.len() })
-    })?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<DualGrasp, _>(&channel(prefix, channels::GRASP_SELECTED), move |_, m| push(&s, MonitorEvent::GraspSelected { q: m.q }))?;
-    Ok(seen)
-}
-
 /// Wall seconds to wait for perception before another frame pair goes out.
 const RESEND_SECONDS: f64 = 10.0;
 
 #[allow(clippy::too_many_arguments)]
 fn run_episode(args: &Args, chair: &str, prefix: &str, mut lcm: Lcm, mut robot: RobotNode, mut depth: DepthPublisher, mut cam: Lcm) -> Result<bool> {
     let episode_id = format!("{chair}#{}", args.seed);
-    let seen = watch(&mut lcm, prefix, &episode_id)?;
+    let seen = sim::node::monitor_bus::watch(&mut lcm, prefix, Some(&episode_id))?;
     let publisher = lcm.publisher();
     let status_channel = channel(prefix, channels::EPISODE_STATUS);
     let mut heartbeat = Heartbeat::new(PROCESS_NAME, prefix);
@@ -334,7 +304,7 @@ fn run_episode(args: &Args, chair: &str, prefix: &str, mut lcm: Lcm, mut robot: 
             chair_rise: o.chair_rise,
             max_joint_speed,
         });
-        events.extend(std::mem::take(&mut *seen.lock().unwrap_or_else(|p| p.into_inner())));
+        events.extend(sim::node::monitor_bus::take(&seen));
         let mut new = Vec::new();
         for e in &events {
             if matches!(e, MonitorEvent::SegmentStatus { ok: false, .. }) {

@@ -24,13 +24,14 @@ use grasping::detect::DetectParams;
 use grasping::node::{GraspingConfig, GraspingNode};
 use lcmtypes::channels::{self, channel};
 use lcmtypes::transport::{BusError, Lcm};
-use lcmtypes::{DualGrasp, DualGraspSet, EpisodeStatus, Heartbeat, JointState, PointCloud};
+use lcmtypes::JointState;
 use perception::node::{NodeConfig, PerceptionNode};
 use perception::segmentation::SegmentParams;
 
 use super::chair::WorldChair;
 use crate::camera::KinectModel;
 use crate::node::episode_monitor::StageResult;
+use crate::node::monitor_bus::{take as take_seen, watch};
 use crate::node::{DepthPublisher, DepthPublisherConfig, EpisodeMonitor, MonitorConfig, MonitorEvent, RobotEvent, RobotNode, RobotNodeConfig, Stage};
 use crate::physics::bullet::PhysicsError;
 use crate::physics::cell::{GripperAction, RobotCell};
@@ -114,24 +115,7 @@ pub fn run_memq_episode(
     let mut control = ControlNode::new(&mut lcm, CellScene::ur10_cell(None), copts).map_err(|e| MemqError::Setup(e.to_string()))?;
 
     // what the episode monitor sees on the bus (as chairlift-sim run --episode watches it)
-    let seen: Shared<MonitorEvent> = Arc::default();
-    let push = |s: &Shared<MonitorEvent>, e: MonitorEvent| s.lock().unwrap().push(e);
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<Heartbeat, _>(&channel(prefix, channels::HEARTBEAT), move |_, m| push(&s, MonitorEvent::Heartbeat { process: m.process }))?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<EpisodeStatus, _>(&channel(prefix, channels::EPISODE_STATUS), move |_, m| {
-        if m.stage == EpisodeStatus::STAGE_SEGMENT {
-            push(&s, MonitorEvent::SegmentStatus { ok: m.outcome != EpisodeStatus::OUTCOME_FAILURE, reason: m.reason })
-        }
-    })?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<PointCloud, _>(&channel(prefix, channels::CLOUD_CHAIR), move |_, m| push(&s, MonitorEvent::Cloud { points: m.points.len() }))?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<DualGraspSet, _>(&channel(prefix, channels::GRASPS), move |_, m| {
-        push(&s, MonitorEvent::Grasps { template: m.template_name.clone(), count: m.grasps.len() })
-    })?;
-    let s = Arc::clone(&seen);
-    lcm.subscribe::<DualGrasp, _>(&channel(prefix, channels::GRASP_SELECTED), move |_, m| push(&s, MonitorEvent::GraspSelected { q: m.q }))?;
+    let seen = watch(&mut lcm, prefix, None)?;
     let states: [Shared<JointState>; 2] = Default::default();
     for (i, name) in [channels::JOINT_STATE_A, channels::JOINT_STATE_B].iter().enumerate() {
         let s = Arc::clone(&states[i]);
@@ -168,7 +152,7 @@ pub fn run_memq_episode(
         perception.step(&mut lcm, Duration::ZERO)?;
         grasping.step(&mut lcm, Duration::ZERO)?;
         control.step(&mut lcm, Instant::now()).map_err(|e| MemqError::Node(format!("control: {e}")))?;
-        events.extend(std::mem::take(&mut *seen.lock().unwrap()));
+        events.extend(take_seen(&seen));
         let mut changes = Vec::new();
         for e in &events {
             if matches!(e, MonitorEvent::SegmentStatus { ok: false, .. }) {

@@ -12,6 +12,7 @@
 
 pub mod depth_publisher;
 pub mod episode_monitor;
+pub mod monitor_bus;
 pub mod robot;
 
 pub use depth_publisher::{frame_seed, DepthPublisher, DepthPublisherConfig, StepReport};
