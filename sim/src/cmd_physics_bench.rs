@@ -18,7 +18,7 @@ fn arm_grasps(chair: &Chair, cfg: &LiftConfig) -> Option<[Isometry3<f64>; 2]> {
     (0..12).filter_map(|i| back_post_and_leg_grasps(chair, 0.03 + 0.03 * i as f64)).find(|g| {
         (0..2).all(|k| {
             [0.0, cfg.lift_height].iter().all(|dz| {
-                ik_nearest(&bases[k], &(Isometry3::translation(0.0, 0.0, *dz) * g[k]), cfg.gripper.tcp_offset, &home).is_some()
+                ik_nearest(&bases[k], &(Isometry3::translation(0.0, 0.0, *dz) * g[k]), cfg.gripper.hand.tcp_offset, &home).is_some()
             })
         })
     })

@@ -78,7 +78,7 @@ fn dining_chair_lifts_with_the_ur10_arms_and_not_with_pads_on_air() {
         (0..2).all(|i| {
             [0.0, cfg.lift_height].iter().all(|dz| {
                 let X = Isometry3::translation(0.0, 0.0, *dz) * g[i];
-                sim::physics::arm_lift::ik_nearest(&bases[i], &X, cfg.gripper.tcp_offset, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]).is_some()
+                sim::physics::arm_lift::ik_nearest(&bases[i], &X, cfg.gripper.hand.tcp_offset, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]).is_some()
             })
         })
     };

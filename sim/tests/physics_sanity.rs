@@ -120,7 +120,7 @@ fn ur10_multibody_matches_dh_forward_kinematics() {
         world.set_joint_position(arm.id, idx.joints[j], qj).unwrap();
     }
     let X_WG = world.link_pose(&arm, Some(idx.gripper.palm)).unwrap();
-    let expected = X_WB * ur10::flange_in_base(&q) * Isometry3::translation(0.0, 0.0, model.tcp_offset);
+    let expected = X_WB * ur10::flange_in_base(&q) * Isometry3::translation(0.0, 0.0, model.hand.tcp_offset);
     let dp = (X_WG.translation.vector - expected.translation.vector).norm();
     let dr = X_WG.rotation.angle_to(&expected.rotation);
     assert!(dp < 1e-9 && dr < 1e-9, "TCP off by {dp} m, {dr} rad");

@@ -385,7 +385,7 @@ impl RobotNode {
 
     /// One decoded gripper command from arm `arm`'s channel.
     pub fn on_gripper(&mut self, arm: usize, m: &GripperCommand) {
-        let action = match gripper_action(arm, m, self.cell.gripper_model().max_opening) {
+        let action = match gripper_action(arm, m, self.cell.gripper_model().hand.max_opening) {
             Ok(Some(a)) => a,
             Ok(None) => {
                 self.stats.unsupported_commands += 1;

@@ -154,7 +154,7 @@ pub fn arm_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig
     // joint setpoints every 10 ms
     let bases = [ur10::base_pose('a').expect("arm a"), ur10::base_pose('b').expect("arm b")];
     let n_way = (t_end / 0.01).ceil() as usize + 2;
-    let plans = plan_lift(chair, &grasps, cfg.gripper.tcp_offset, n_way, &rise)?;
+    let plans = plan_lift(chair, &grasps, cfg.gripper.hand.tcp_offset, n_way, &rise)?;
 
     let (mut world, body) = floor_and_chair(chair, cfg)?;
     let mut arms = Vec::new();

@@ -233,7 +233,7 @@ impl RobotCell {
             speed += qd;
             force = force.max(self.world.motor_impulse(a.pads[k])?.abs() / self.cfg.dt);
         }
-        let width = (g.max_opening - travel).max(0.0);
+        let width = (g.hand.max_opening - travel).max(0.0);
         let moving = speed.abs() > 2e-3;
         let closing = matches!(a.action, GripperAction::Close { .. });
         let object_detected = closing && !moving && travel < 2.0 * g.stroke() - 2e-3 && force > 0.5 * g.max_force.min(10.0);
@@ -313,7 +313,7 @@ mod tests {
         let s = cell.joint_state(1).unwrap();
         assert!((s.position[0] - (q0[1][0] + 0.2)).abs() < 5e-3, "tracked: {}", s.position[0] - q0[1][0]);
         let g = cell.gripper_state(0).unwrap();
-        assert!((g.width - cell.gripper_model().max_opening).abs() < 1e-3 && !g.object_detected, "{g:?}");
+        assert!((g.width - cell.gripper_model().hand.max_opening).abs() < 1e-3 && !g.object_detected, "{g:?}");
         let v = cell.verdict(&VerdictParams::default());
         assert!(!v.lifted && v.lift_height < 0.01, "{v:?}");
         assert!((cell.time() - 1.8).abs() < 1e-9);
@@ -332,6 +332,6 @@ mod tests {
         assert!(g.width < 2e-3, "closed: {g:?}");
         assert!(!g.object_detected, "{g:?}");
         let open = cell.gripper_state(1).unwrap();
-        assert!((open.width - cell.gripper_model().max_opening).abs() < 1e-3, "arm b untouched: {open:?}");
+        assert!((open.width - cell.gripper_model().hand.max_opening).abs() < 1e-3, "arm b untouched: {open:?}");
     }
 }

@@ -18,15 +18,9 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 /// Dimensions and actuator of the gripper model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripperModel {
-    pub max_opening: f64,
-    pub pad_length: f64,
-    pub pad_width: f64,
-    pub pad_thickness: f64,
-    pub finger_thickness: f64,
-    pub palm_face_z: f64,
-    pub palm_half_x: f64,
-    pub palm_half_y: f64,
-    pub tcp_offset: f64,
+    /// The hand's geometry: the grasp planner's model, so the hand that lifts is
+    /// the hand the grasps were planned and checked for.
+    pub hand: grasping::gripper::GripperParams,
     pub palm_mass: f64,
     pub pad_mass: f64,
     /// Largest grip force (N).
@@ -44,19 +38,9 @@ pub struct GripperModel {
 
 impl Default for GripperModel {
     fn default() -> Self {
-        // The geometry is the grasp planner's hand, so the hand that lifts is the
-        // hand the grasps were planned and checked for.
         let g = grasping::gripper::GripperParams::robotiq_2f140();
         GripperModel {
-            max_opening: g.max_opening,
-            pad_length: g.pad_length,
-            pad_width: g.pad_width,
-            pad_thickness: g.pad_thickness,
-            finger_thickness: g.finger_thickness,
-            palm_face_z: g.palm_face_z,
-            palm_half_x: g.palm_half_x,
-            palm_half_y: g.palm_half_y,
-            tcp_offset: g.tcp_offset,
+            hand: g,
             palm_mass: 0.9,
             pad_mass: 0.1,
             max_force: 125.0,
@@ -77,18 +61,18 @@ pub struct GripperLinks {
 impl GripperModel {
     /// Largest closing travel of one pad.
     pub fn stroke(&self) -> f64 {
-        self.max_opening / 2.0
+        self.hand.max_opening / 2.0
     }
 
     /// Pose of the flange in G.
     pub fn X_GF(&self) -> Isometry3<f64> {
-        Isometry3::translation(0.0, 0.0, -self.tcp_offset)
+        Isometry3::translation(0.0, 0.0, -self.hand.tcp_offset)
     }
 
     /// Palm and pad links, appended after `first_index`; the palm hangs on `parent`
     /// with its G frame at `X_PG` in the parent link frame.
     pub fn links(&self, parent: Option<usize>, X_PG: Isometry3<f64>, first_index: usize) -> (Vec<LinkSpec>, GripperLinks) {
-        let palm_len = self.palm_face_z + self.tcp_offset;
+        let palm_len = self.hand.palm_face_z + self.hand.tcp_offset;
         let palm = LinkSpec {
             name: "palm".into(),
             parent,
@@ -96,25 +80,25 @@ impl GripperModel {
             joint: JointKind::Fixed,
             inertial: Inertial {
                 mass: self.palm_mass,
-                X_LI: Isometry3::translation(0.0, 0.0, self.palm_face_z - palm_len / 2.0),
+                X_LI: Isometry3::translation(0.0, 0.0, self.hand.palm_face_z - palm_len / 2.0),
                 inertia_diag: box_inertia(
                     self.palm_mass,
-                    Vector3::new(self.palm_half_x, self.palm_half_y, palm_len / 2.0),
+                    Vector3::new(self.hand.palm_half_x, self.hand.palm_half_y, palm_len / 2.0),
                 ),
             },
             collision: vec![(
-                Shape::Box { half_extents: Vector3::new(self.palm_half_x, self.palm_half_y, palm_len / 2.0) },
-                Isometry3::translation(0.0, 0.0, self.palm_face_z - palm_len / 2.0),
+                Shape::Box { half_extents: Vector3::new(self.hand.palm_half_x, self.hand.palm_half_y, palm_len / 2.0) },
+                Isometry3::translation(0.0, 0.0, self.hand.palm_face_z - palm_len / 2.0),
             )],
         };
         let mut links = vec![palm];
-        let half_pad = Vector3::new(self.pad_width / 2.0, self.pad_thickness / 2.0, self.pad_length / 2.0);
-        let finger_len = self.pad_length / 2.0 - self.palm_face_z;
+        let half_pad = Vector3::new(self.hand.pad_width / 2.0, self.hand.pad_thickness / 2.0, self.hand.pad_length / 2.0);
+        let finger_len = self.hand.pad_length / 2.0 - self.hand.palm_face_z;
         for (k, sign) in [1.0f64, -1.0].into_iter().enumerate() {
             // pad link frame: centre of the pad when fully open
-            let y = sign * (self.max_opening / 2.0 + self.pad_thickness / 2.0);
-            let finger_y = sign * (self.pad_thickness / 2.0 + self.finger_thickness / 2.0);
-            let finger_z = self.palm_face_z + finger_len / 2.0;
+            let y = sign * (self.hand.max_opening / 2.0 + self.hand.pad_thickness / 2.0);
+            let finger_y = sign * (self.hand.pad_thickness / 2.0 + self.hand.finger_thickness / 2.0);
+            let finger_z = self.hand.palm_face_z + finger_len / 2.0;
             links.push(LinkSpec {
                 name: if k == 0 { "pad_pos".into() } else { "pad_neg".into() },
                 parent: Some(first_index),
@@ -129,7 +113,7 @@ impl GripperModel {
                     (Shape::Box { half_extents: half_pad }, Isometry3::identity()),
                     (
                         Shape::Box {
-                            half_extents: Vector3::new(self.pad_width / 2.0, self.finger_thickness / 2.0, finger_len / 2.0),
+                            half_extents: Vector3::new(self.hand.pad_width / 2.0, self.hand.finger_thickness / 2.0, finger_len / 2.0),
                         },
                         Isometry3::from_parts(Translation3::new(0.0, finger_y, finger_z), Default::default()),
                     ),

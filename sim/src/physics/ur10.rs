@@ -117,7 +117,7 @@ pub fn arm_with_gripper(
             collision: b.collision.clone(),
         });
     }
-    let X_6G = arm.X_LT * Isometry3::translation(0.0, 0.0, gripper.tcp_offset);
+    let X_6G = arm.X_LT * Isometry3::translation(0.0, 0.0, gripper.hand.tcp_offset);
     let (grip, gl) = gripper.links(Some(5), X_6G, 6);
     links.extend(grip);
     let spec = MultiBodySpec {
