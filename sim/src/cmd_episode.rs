@@ -76,14 +76,12 @@ pub fn check_mass(mass: f64) -> Result<()> {
 }
 
 fn write_pictures(dir: &Path, chair: &WorldChair, templates: &[grasping::database::Template], ep: &sim::episode::Episode, cfg: &EpisodeConfig) -> Result<()> {
+    let a = &ep.artifacts;
     // scene: both depth frames as the cameras saw them
-    let scene = sim::scene::Scene::new(&chair.mesh).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let cams = sim::camera::render_scene(&scene, &cfg.camera, &sim::scene::default_camera_poses(), sim::node::frame_seed(cfg.seed, 0));
-    let frames: Vec<_> = cams.iter().map(|c| &c.depth).collect();
+    let frames: Vec<_> = a.depth.iter().collect();
     sim::camera::preview::side_by_side(&frames, cfg.camera.min_depth, cfg.camera.max_depth)
         .save(dir.join("scene.png"))
         .with_context(|| format!("writing {}", dir.join("scene.png").display()))?;
-    let a = &ep.artifacts;
     if let Some(r) = &a.detect {
         let mut shown = templates[r.template_index].clone();
         shown.name = format!("{} registered onto {}", shown.name, chair.name);

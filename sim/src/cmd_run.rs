@@ -30,8 +30,8 @@ use perception::node::{install_shutdown_handler, shutdown_requested, utime_now, 
 use sim::camera::KinectModel;
 use sim::node::depth_publisher::PROCESS_NAME;
 use sim::node::episode_monitor::{MonitorConfig, StageResult, DEFAULT_WAIT_FOR};
-use sim::node::{DepthPublisher, DepthPublisherConfig, EpisodeMonitor, MonitorEvent, RobotEvent, RobotNode, RobotNodeConfig, Stage, StageChange};
-use sim::physics::cell::{GripperAction, RobotCell};
+use sim::node::{DepthPublisher, DepthPublisherConfig, EpisodeMonitor, MonitorEvent, RobotNode, RobotNodeConfig, Stage, StageChange};
+use sim::physics::cell::RobotCell;
 use sim::physics::chair_body::{ChairBody, ChairMass};
 use sim::physics::lift::LiftConfig;
 use sim::physics::verdict::{Verdict, VerdictParams};
@@ -285,25 +285,7 @@ fn run_episode(args: &Args, chair: &str, prefix: &str, mut lcm: Lcm, mut robot: 
             break;
         }
         robot.step(&mut lcm, Duration::from_millis(2))?;
-        let mut events: Vec<MonitorEvent> = robot
-            .take_events()
-            .into_iter()
-            .map(|e| match e {
-                RobotEvent::Advanced { sim_time, stationary, hold, .. } => MonitorEvent::Advanced { sim_time, stationary, hold },
-                RobotEvent::Gripper { arm, action } => MonitorEvent::GripperCommand { arm, close: matches!(action, GripperAction::Close { .. }) },
-            })
-            .collect();
-        let o = robot.observe()?;
-        // fully closed without an object (not `!moving`: the pads jitter at their limit)
-        let closed_empty = o.grippers.map(|g| g.width < 2e-3 && !g.object_detected);
-        let max_joint_speed = o.joints.iter().flat_map(|j| j.velocity).fold(0.0f64, |m, v| m.max(v.abs()));
-        events.push(MonitorEvent::Robot {
-            sim_time: o.sim_time,
-            object_detected: o.grippers.map(|g| g.object_detected),
-            closed_empty,
-            chair_rise: o.chair_rise,
-            max_joint_speed,
-        });
+        let mut events = sim::node::monitor_bus::robot_events(&mut robot)?;
         events.extend(sim::node::monitor_bus::take(&seen));
         let mut new = Vec::new();
         for e in &events {

@@ -15,9 +15,6 @@ use serde::Serialize;
 use super::chair::{ChairSource, WorldChair};
 use super::runner::{run_episode, EpisodeConfig, EpisodeReport, StageSeconds};
 
-/// A chair to run, by name.
-pub type BenchChair = ChairSource;
-
 /// `n` procedural chairs: kinds in `ChairKind::ALL` order, chair i of the run with
 /// `seed` gets the generator seed `1000 * seed + i` (never a template's 0).
 pub fn procedural_chairs(n: usize, seed: u64) -> Vec<ChairSource> {

@@ -31,10 +31,10 @@ use perception::segmentation::SegmentParams;
 use super::chair::WorldChair;
 use crate::camera::KinectModel;
 use crate::node::episode_monitor::StageResult;
-use crate::node::monitor_bus::{take as take_seen, watch};
-use crate::node::{DepthPublisher, DepthPublisherConfig, EpisodeMonitor, MonitorConfig, MonitorEvent, RobotEvent, RobotNode, RobotNodeConfig, Stage};
+use crate::node::monitor_bus::{robot_events, take as take_seen, watch};
+use crate::node::{DepthPublisher, DepthPublisherConfig, EpisodeMonitor, MonitorConfig, MonitorEvent, RobotNode, RobotNodeConfig, Stage};
 use crate::physics::bullet::PhysicsError;
-use crate::physics::cell::{GripperAction, RobotCell};
+use crate::physics::cell::RobotCell;
 use crate::physics::lift::LiftConfig;
 use crate::physics::verdict::{Verdict, VerdictParams};
 
@@ -133,22 +133,7 @@ pub fn run_memq_episode(
             break;
         }
         robot.step(&mut lcm, Duration::ZERO).map_err(|e| MemqError::Node(format!("robot: {e}")))?;
-        let mut events: Vec<MonitorEvent> = robot
-            .take_events()
-            .into_iter()
-            .map(|e| match e {
-                RobotEvent::Advanced { sim_time, stationary, hold, .. } => MonitorEvent::Advanced { sim_time, stationary, hold },
-                RobotEvent::Gripper { arm, action } => MonitorEvent::GripperCommand { arm, close: matches!(action, GripperAction::Close { .. }) },
-            })
-            .collect();
-        let o = robot.observe().map_err(|e| MemqError::Node(format!("robot: {e}")))?;
-        events.push(MonitorEvent::Robot {
-            sim_time: o.sim_time,
-            object_detected: o.grippers.map(|g| g.object_detected),
-            closed_empty: o.grippers.map(|g| g.width < 2e-3 && !g.moving && !g.object_detected),
-            chair_rise: o.chair_rise,
-            max_joint_speed: o.joints.iter().flat_map(|j| j.velocity).fold(0.0f64, |m, v| m.max(v.abs())),
-        });
+        let mut events = robot_events(&mut robot).map_err(|e| MemqError::Node(format!("robot: {e}")))?;
         perception.step(&mut lcm, Duration::ZERO)?;
         grasping.step(&mut lcm, Duration::ZERO)?;
         control.step(&mut lcm, Instant::now()).map_err(|e| MemqError::Node(format!("control: {e}")))?;

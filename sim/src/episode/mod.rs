@@ -27,7 +27,7 @@ pub mod bench;
 pub mod picture;
 pub mod memq;
 
-pub use bench::{bench, BenchChair, BenchReport, BenchRow, BenchSummary};
+pub use bench::{bench, BenchReport, BenchRow, BenchSummary};
 pub use chair::{ChairSource, WorldChair};
 pub use execute::{execute, Execution};
 pub use runner::{run_episode, Artifacts, Episode, EpisodeConfig, EpisodeReport, Stage, StageSeconds};

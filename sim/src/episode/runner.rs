@@ -12,6 +12,7 @@ use control::plan::{plan_dual, DualPlan, PlanConfig};
 use grasping::database::Template;
 use grasping::detect::{detect, DetectParams, DetectResult, DetectedGrasp, RegistrationReport};
 use nalgebra::Isometry3;
+use perception::depth::DepthFrame;
 use perception::segmentation::{segment, SegmentParams, View};
 use serde::Serialize;
 
@@ -136,6 +137,8 @@ pub struct EpisodeReport {
 /// What the stages produced, for pictures and tests.
 #[derive(Default)]
 pub struct Artifacts {
+    /// Both cameras' depth frames as they were seen.
+    pub depth: Vec<DepthFrame>,
     pub object: Option<geometry::PointCloud>,
     pub detect: Option<DetectResult>,
     pub chosen: Option<DetectedGrasp>,
@@ -155,27 +158,26 @@ fn timed<T>(slot: &mut Option<f64>, f: impl FnOnce() -> T) -> T {
     out
 }
 
-/// Stage `sense`: both cameras' views of the chair on the floor.
-pub fn sense(chair: &WorldChair, camera: &KinectModel, seed: u64) -> Result<Vec<View>, String> {
+/// Stage `sense`: both cameras' views of the chair on the floor, and their depth frames.
+pub fn sense(chair: &WorldChair, camera: &KinectModel, seed: u64) -> Result<(Vec<View>, Vec<DepthFrame>), String> {
     let scene = Scene::new(&chair.mesh).map_err(|e| e.to_string())?;
-    let mut views = Vec::new();
+    let (mut views, mut frames) = (Vec::new(), Vec::new());
     for c in render_scene(&scene, camera, &default_camera_poses(), frame_seed(seed, 0)) {
         let X_WC = c.info.X_WC().map_err(|e| format!("camera {}: {e}", c.info.name))?;
         views.push(View { name: c.info.name.clone(), X_WC, intrinsics: c.info.intrinsics, cloud: c.cloud });
+        frames.push(c.depth);
     }
-    Ok(views)
+    Ok((views, frames))
 }
 
-/// Stage `plan`: the first grasp of `order` (indices into the ranked grasps, at
-/// most `attempts`) that plans. Returns the rank, the plan and the number of
-/// grasps tried, or the first error.
-pub fn plan_ranked(result: &DetectResult, order: &[usize], cfg: &PlanConfig, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
+/// Stage `plan`: the first of detect's ranked grasps (at most `attempts`) that
+/// plans. Returns the rank, the plan and the number of grasps tried, or the first error.
+pub fn plan_ranked(result: &DetectResult, cfg: &PlanConfig, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
     let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
     let scene = ArmScene::ur10_cell(Some(obstacle));
     let mut first_error = None;
     let mut tried = 0;
-    for &rank in order.iter().take(attempts) {
-        let g = &result.grasps[rank];
+    for (rank, g) in result.grasps.iter().enumerate().take(attempts) {
         tried += 1;
         let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
         match plan_dual(&scene, &X_WT, g.arms(), cfg) {
@@ -235,7 +237,10 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
 
     // 1. sense
     let views = match timed(&mut seconds.sense, || sense(chair, &cfg.camera, cfg.seed)) {
-        Ok(v) => v,
+        Ok((views, frames)) => {
+            art.depth = frames;
+            views
+        }
         Err(e) => return finish(report, seconds, art, Some(Stage::Sense), e),
     };
     // 2. segment
@@ -274,8 +279,7 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     report.detected = true;
     // 4. plan, in detect's order (reachable, then robust to the registration error, then score)
     report.grasps_robust = result.grasps.iter().filter(|g| g.robust).count();
-    let order: Vec<usize> = (0..result.grasps.len()).collect();
-    let planned = timed(&mut seconds.plan, || plan_ranked(&result, &order, &cfg.plan, cfg.max_plan_attempts));
+    let planned = timed(&mut seconds.plan, || plan_ranked(&result, &cfg.plan, cfg.max_plan_attempts));
     let (rank, plan) = match planned {
         Ok((rank, plan, tried)) => {
             report.plan_attempts = tried;

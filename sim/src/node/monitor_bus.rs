@@ -2,7 +2,8 @@
 //! processes' messages into [`MonitorEvent`]s (heartbeats, perception's and
 //! grasping's stage statuses, the chair cloud, the grasp set, the selected
 //! grasp). Shared by `chairlift-sim run --episode` and the one-process episode
-//! (`sim::episode::memq`), so both follow an episode from the same evidence.
+//! (`sim::episode::memq`), so both follow an episode from the same evidence;
+//! [`robot_events`] does the same for what the simulated robot itself reports.
 
 use std::sync::{Arc, Mutex};
 
@@ -11,6 +12,8 @@ use lcmtypes::transport::{BusError, Lcm};
 use lcmtypes::{DualGrasp, DualGraspSet, EpisodeStatus, Heartbeat, PointCloud};
 
 use super::episode_monitor::MonitorEvent;
+use super::robot::{RobotEvent, RobotNode, RobotNodeError};
+use crate::physics::cell::GripperAction;
 
 /// Events collected by the subscriptions, to be drained after each bus round.
 pub type Seen = Arc<Mutex<Vec<MonitorEvent>>>;
@@ -48,4 +51,27 @@ pub fn watch(lcm: &mut Lcm, prefix: &str, own_episode_id: Option<&str>) -> Resul
 /// Drains what arrived since the last call.
 pub fn take(seen: &Seen) -> Vec<MonitorEvent> {
     std::mem::take(&mut *seen.lock().unwrap_or_else(|p| p.into_inner()))
+}
+
+/// The robot's events since the last call and its current observation, as
+/// monitor events.
+pub fn robot_events(robot: &mut RobotNode) -> Result<Vec<MonitorEvent>, RobotNodeError> {
+    let mut events: Vec<MonitorEvent> = robot
+        .take_events()
+        .into_iter()
+        .map(|e| match e {
+            RobotEvent::Advanced { sim_time, stationary, hold, .. } => MonitorEvent::Advanced { sim_time, stationary, hold },
+            RobotEvent::Gripper { arm, action } => MonitorEvent::GripperCommand { arm, close: matches!(action, GripperAction::Close { .. }) },
+        })
+        .collect();
+    let o = robot.observe()?;
+    events.push(MonitorEvent::Robot {
+        sim_time: o.sim_time,
+        object_detected: o.grippers.map(|g| g.object_detected),
+        // fully closed without an object (not `!moving`: the pads jitter at their limit)
+        closed_empty: o.grippers.map(|g| g.width < 2e-3 && !g.object_detected),
+        chair_rise: o.chair_rise,
+        max_joint_speed: o.joints.iter().flat_map(|j| j.velocity).fold(0.0f64, |m, v| m.max(v.abs())),
+    });
+    Ok(events)
 }
