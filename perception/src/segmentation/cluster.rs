@@ -62,6 +62,34 @@ pub fn euclidean_clusters(points: &[Point3<f64>], tolerance: f64, min_points: us
     clusters
 }
 
+/// The clusters lying under or over the `object` cluster: those of at least
+/// `min_points` points of which at least half fall inside the object's xy
+/// bounding box. Returns their positions in `clusters` (ascending).
+///
+/// Why: a chair is one object but not always one connected cloud. A desk
+/// chair's gas column is hidden under its seat from both cameras, so the star
+/// base (the five legs, 0.03-0.26 m up) is 0.13 m below the lowest seen seat
+/// point at the seat's edge and more than the 0.2 m tolerance from any of it:
+/// measured on the benchmark's desk chairs, 6 of 7 split into seat-and-back
+/// (2,400-3,500 points) and base (690-860 points), and keeping the largest
+/// removed the base. A neighbouring object beside the chair (more than the
+/// tolerance away) lies outside its footprint and stays out.
+pub fn stacked_clusters(points: &[Point3<f64>], clusters: &[Vec<usize>], object: usize, min_points: usize) -> Vec<usize> {
+    let Some(obj) = clusters.get(object) else { return Vec::new() };
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for &i in obj {
+        for a in 0..2 {
+            lo[a] = lo[a].min(points[i][a]);
+            hi[a] = hi[a].max(points[i][a]);
+        }
+    }
+    let inside = |i: usize| (0..2).all(|a| (lo[a]..=hi[a]).contains(&points[i][a]));
+    (0..clusters.len())
+        .filter(|&k| k != object && clusters[k].len() >= min_points)
+        .filter(|&k| 2 * clusters[k].iter().filter(|&&i| inside(i)).count() >= clusters[k].len())
+        .collect()
+}
+
 /// Half of the cell offsets whose cells can hold two points within the
 /// tolerance (cell edge = tolerance / sqrt 3): the gap between cells offset by d
 /// is edge * |(max(|d_i| - 1, 0))_i|, which must be below sqrt(3) edges.
@@ -122,6 +150,36 @@ mod tests {
         assert_eq!(big.len(), 1);
         // a gap just above the tolerance splits the chain
         assert_eq!(euclidean_clusters(&points[106..], 0.18, 1).len(), 5);
+    }
+
+    #[test]
+    fn a_base_under_the_seat_is_stacked_a_neighbour_beside_it_is_not() {
+        let mut points = Vec::new();
+        // seat: 0.5 x 0.5 plate at 0.45 m (0.05 grid), 121 points
+        for i in 0..=10 {
+            for j in 0..=10 {
+                points.push(Point3::new(-0.25 + i as f64 * 0.05, -0.25 + j as f64 * 0.05, 0.45));
+            }
+        }
+        // base: a cross at 0.05 m reaching 0.3 m out (a little beyond the seat), 24 points
+        for i in 1..=6 {
+            let r = i as f64 * 0.05;
+            for (x, y) in [(r, 0.0), (-r, 0.0), (0.0, r), (0.0, -r)] {
+                points.push(Point3::new(x, y, 0.05));
+            }
+        }
+        // a box beside the chair, 0.3 m from the seat's edge: 20 points
+        for k in 0..20 {
+            points.push(Point3::new(0.55 + (k % 4) as f64 * 0.05, (k / 4) as f64 * 0.05, 0.3));
+        }
+        let clusters = euclidean_clusters(&points, 0.2, 1);
+        assert_eq!(clusters.len(), 3, "{clusters:?}");
+        assert_eq!(clusters[0].len(), 121);
+        let stacked = stacked_clusters(&points, &clusters, 0, 10);
+        assert_eq!(stacked.len(), 1);
+        assert!(clusters[stacked[0]].iter().all(|&i| points[i].z == 0.05), "the base, not the neighbour");
+        // below the size floor nothing is stacked
+        assert!(stacked_clusters(&points, &clusters, 0, 25).is_empty());
     }
 
     /// Same components as a brute-force flood fill on random clouds.

@@ -96,6 +96,9 @@ pub struct ParamArgs {
     /// Smallest cluster, points [250]
     #[arg(long)]
     pub cluster_min_points: Option<usize>,
+    /// Also keep clusters under or over the largest (a desk chair's base) of at least this many points; 0: off [50]
+    #[arg(long)]
+    pub stacked_min_points: Option<usize>,
     /// Neighbours for each normal's PCA [20]
     #[arg(long)]
     pub normal_neighbours: Option<usize>,
@@ -116,7 +119,7 @@ impl ParamArgs {
         }
         over!(
             voxel_size, sor_neighbours, sor_std_ratio, sor_after_ground, plane_threshold, plane_iterations, plane_confidence,
-            plane_max_tilt_deg, plane_min_inlier_fraction, seed, cluster_tolerance, cluster_min_points,
+            plane_max_tilt_deg, plane_min_inlier_fraction, seed, cluster_tolerance, cluster_min_points, stacked_min_points,
             normal_neighbours
         );
         p.validate()?;
@@ -186,6 +189,7 @@ pub fn run(args: &SegmentArgs) -> Result<()> {
         },
         "stage_order": stage_order(&params),
         "clusters": seg.clusters,
+        "stacked": seg.stacked,
         "ground_plane": {"normal": seg.ground.normal.as_slice(), "offset": seg.ground.offset},
         "ransac_iterations": seg.ransac_iterations,
         "params": params,

@@ -5,7 +5,10 @@
 //! 2. voxel grid (`geometry::voxel`, centroid per voxel, 0.02 m);
 //! 3. RANSAC ground plane ([`ground`], 0.03 m) — its inliers are dropped;
 //! 4. statistical outlier removal ([`outliers`], 50 neighbours, 3 sigma);
-//! 5. Euclidean clustering ([`cluster`], 0.2 m, >= 250 points), keep the largest;
+//! 5. Euclidean clustering ([`cluster`], 0.2 m, >= 250 points), keep the largest
+//!    and the clusters stacked under or over it (>= 50 points, half inside its
+//!    xy footprint: a desk chair's star base, cut off from the seat because the
+//!    column is hidden under it; the paper kept the largest only);
 //! 6. normals by PCA ([`normals`]), oriented toward the camera that saw each
 //!    point ([`visibility`]).
 //!
@@ -42,7 +45,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::depth::Intrinsics;
-pub use cluster::euclidean_clusters;
+pub use cluster::{euclidean_clusters, stacked_clusters};
 pub use ground::{fit_ground_plane, Plane, PlaneFit, RansacSettings};
 pub use normals::estimate_normals;
 pub use outliers::statistical_outlier_mask;
@@ -113,7 +116,7 @@ pub enum PointFate {
 
 #[derive(Debug, Clone)]
 pub struct Segmentation {
-    /// The largest cluster, with normals.
+    /// The largest cluster and those stacked under or over it, with normals.
     pub object: PointCloud,
     /// For each object point, the index of the view that saw it.
     pub object_view: Vec<usize>,
@@ -121,6 +124,9 @@ pub struct Segmentation {
     pub ransac_iterations: usize,
     /// Clusters of at least `cluster_min_points`.
     pub clusters: usize,
+    /// Clusters under or over the largest, kept with it in `object`
+    /// ([`cluster::stacked_clusters`], `stacked_min_points`).
+    pub stacked: usize,
     pub counts: StageCounts,
     pub ms: StageTimes,
     /// The voxelised cloud and what became of each of its points.
@@ -182,7 +188,14 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
 
     let t = Instant::now();
     let above: Vec<Point3<f64>> = alive.iter().map(|&i| voxelised[i]).collect();
-    let clusters = euclidean_clusters(&above, params.cluster_tolerance, params.cluster_min_points);
+    let smallest = match params.stacked_min_points {
+        0 => params.cluster_min_points,
+        s => s.min(params.cluster_min_points),
+    };
+    let mut clusters = euclidean_clusters(&above, params.cluster_tolerance, smallest);
+    if clusters.first().is_some_and(|c| c.len() < params.cluster_min_points) {
+        clusters.clear();
+    }
     let Some(largest) = clusters.first() else {
         let largest = euclidean_clusters(&above, params.cluster_tolerance, 1).first().map_or(0, |c| c.len());
         return Err(SegmentError::NoCluster {
@@ -191,12 +204,23 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
             above_ground: above.len(),
         });
     };
+    let stacked = if params.stacked_min_points > 0 { stacked_clusters(&above, &clusters, 0, params.stacked_min_points) } else { Vec::new() };
+    let mut object_index: Vec<usize> = largest.clone();
     for (rank, c) in clusters.iter().enumerate() {
+        let in_object = rank == 0 || stacked.contains(&rank);
+        if in_object && rank > 0 {
+            object_index.extend_from_slice(c);
+        }
         for &i in c {
-            fate[alive[i]] = if rank == 0 { PointFate::Object } else { PointFate::OtherCluster };
+            fate[alive[i]] = match (in_object, c.len() >= params.cluster_min_points) {
+                (true, _) => PointFate::Object,
+                (false, true) => PointFate::OtherCluster,
+                (false, false) => PointFate::Unclustered,
+            };
         }
     }
-    let object_points: Vec<Point3<f64>> = largest.iter().map(|&i| above[i]).collect();
+    object_index.sort_unstable();
+    let object_points: Vec<Point3<f64>> = object_index.iter().map(|&i| above[i]).collect();
     counts.cluster = object_points.len();
     ms.cluster = ms_since(t);
 
@@ -223,7 +247,8 @@ pub fn segment(views: &[View], params: &SegmentParams) -> Result<Segmentation, S
         object_view,
         ground,
         ransac_iterations,
-        clusters: clusters.len(),
+        clusters: clusters.iter().filter(|c| c.len() >= params.cluster_min_points).count(),
+        stacked: stacked.len(),
         counts,
         ms,
         voxelised,
@@ -372,6 +397,44 @@ mod tests {
             }
             assert_eq!(seg.fate.iter().filter(|f| **f == PointFate::Object).count(), obj.len());
         }
+    }
+
+    /// Points filling the box lo..hi on a 1 cm grid.
+    fn solid(lo: [f64; 3], hi: [f64; 3]) -> Vec<Point3<f64>> {
+        let n = |a: f64, b: f64| ((b - a) / 0.01).round() as i64;
+        let mut pts = Vec::new();
+        for i in 0..=n(lo[0], hi[0]) {
+            for j in 0..=n(lo[1], hi[1]) {
+                for k in 0..=n(lo[2], hi[2]) {
+                    pts.push(Point3::new(lo[0] + i as f64 * 0.01, lo[1] + j as f64 * 0.01, lo[2] + k as f64 * 0.01));
+                }
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn a_base_cut_off_under_the_seat_stays_with_the_chair() {
+        // a desk chair without its (hidden) column: the seat box above 0.45 m, and
+        // a star base (a cross of bars, 0.05-0.1 m) 0.35 m below it; beside it, a
+        // small crate 0.3 m from the seat's edge
+        let mut pts = floor();
+        pts.extend(crate_box().into_iter().filter(|q| q.z > 0.45));
+        let base: Vec<Point3<f64>> = solid([-0.2, -0.02, 0.05], [0.2, 0.02, 0.1]).into_iter().chain(solid([-0.02, -0.15, 0.05], [0.02, 0.15, 0.1])).collect();
+        pts.extend(base);
+        pts.extend(solid([0.5, -0.08, 0.3], [0.66, 0.08, 0.36]));
+        let seg = segment(&[view(pts.clone())], &SegmentParams::default()).unwrap();
+        let obj = &seg.object.points;
+        let low = obj.iter().filter(|p| p.z < 0.15).count();
+        assert!(low > 100, "base points kept: {low}");
+        assert!(obj.iter().all(|p| p.x < 0.45), "the crate beside the chair was kept");
+        assert_eq!(seg.stacked, 1);
+        assert_eq!(seg.fate.iter().filter(|f| **f == PointFate::Object).count(), obj.len());
+        // the paper's rule (largest cluster only) loses the base
+        let paper = SegmentParams { stacked_min_points: 0, ..Default::default() };
+        let seg = segment(&[view(pts)], &paper).unwrap();
+        assert!(seg.object.points.iter().all(|p| p.z > 0.4));
+        assert_eq!(seg.stacked, 0);
     }
 
     #[test]

@@ -39,6 +39,11 @@ pub struct SegmentParams {
     pub cluster_tolerance: f64,
     /// Smallest cluster accepted, points (paper: 250).
     pub cluster_min_points: usize,
+    /// Also keep the clusters under or over the largest one, of at least this
+    /// many points (half of them inside its xy footprint: a desk chair's star
+    /// base below its seat, [`super::cluster::stacked_clusters`]); 0: keep the
+    /// largest cluster only (the paper).
+    pub stacked_min_points: usize,
     /// Neighbours used for each normal's PCA.
     pub normal_neighbours: usize,
 }
@@ -58,6 +63,7 @@ impl Default for SegmentParams {
             seed: 0,
             cluster_tolerance: 0.2,
             cluster_min_points: 250,
+            stacked_min_points: 50,
             normal_neighbours: 20,
         }
     }
