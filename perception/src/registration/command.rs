@@ -6,12 +6,13 @@ use std::path::PathBuf;
 
 use anyhow::{ensure, Context, Result};
 use clap::Args;
+use kiddo::SquaredEuclidean;
 use nalgebra::Point3;
-use rayon::prelude::*;
 
 use super::cpd::{register_nonrigid, CpdParams, CpdStatus};
 use super::normalize::Normalization;
 use super::xyz::{read_xyz, write_xyz};
+use crate::segmentation::kdtree::{build_tree, key};
 
 #[derive(Debug, Args)]
 pub struct RegisterArgs {
@@ -51,6 +52,9 @@ pub struct RegisterArgs {
     /// Initial sigma2 in normalised units; 0 = CPD's all-pairs variance [default 0.08; --paper: 0]
     #[arg(long)]
     pub sigma2_init: Option<f64>,
+    /// Truncated E-step: per column, drop less than this share of its mass; 0 = dense [default 1e-6; --paper: 0]
+    #[arg(long)]
+    pub truncation: Option<f64>,
     /// Run the E-step on one thread
     #[arg(long)]
     pub serial: bool,
@@ -91,17 +95,21 @@ pub fn params_from(args: &RegisterArgs) -> CpdParams {
     if let Some(s) = args.sigma2_init {
         p.sigma2_init = if s == 0.0 { None } else { Some(s) };
     }
+    if let Some(e) = args.truncation {
+        p.truncation = if e == 0.0 { None } else { Some(e) };
+    }
     p.parallel = !args.serial;
     p.seed = args.seed;
     p
 }
 
-/// Mean distance from each point of `a` to its nearest point of `b`.
+/// Mean distance from each point of `a` to its nearest point of `b` (k-d tree).
 pub fn mean_nearest_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
-    let s: f64 = a
-        .par_iter()
-        .map(|p| b.iter().map(|q| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt())
-        .sum();
+    if b.is_empty() {
+        return f64::INFINITY;
+    }
+    let tree = build_tree(b);
+    let s: f64 = a.iter().map(|p| tree.nearest_one::<SquaredEuclidean>(&key(p)).distance.sqrt()).sum();
     s / a.len().max(1) as f64
 }
 
@@ -140,6 +148,9 @@ pub fn run(args: &RegisterArgs) -> Result<()> {
             "fit": fit,
             "rank": r.stats.rank,
             "kernel_captured": r.stats.kernel_captured,
+            "setup_seconds": r.stats.setup_seconds,
+            "estep_seconds": r.stats.estep_seconds,
+            "pairs_share": r.stats.pairs_share,
             "params": params,
         });
         if let Some(e) = error {

@@ -28,7 +28,7 @@ use nalgebra::{DMatrix, Point3};
 use serde::Serialize;
 use thiserror::Error;
 
-use super::estep::{expectation, TemplateSoa};
+use super::estep::{expectation, EStepOptions, TargetBlocks, TemplateSoa};
 use super::kernel::{gaussian_kernel, low_rank_kernel, LowRankKernel};
 use super::normalize::{normalisation, Normalization, Similarity};
 
@@ -55,6 +55,10 @@ pub struct CpdParams {
     pub sigma2_init: Option<f64>,
     /// Seed of the random start of the low-rank eigensolver.
     pub seed: u64,
+    /// `Some(eps)`: truncated E-step, skipping per target block the template
+    /// points whose terms are provably below `eps` of each column's
+    /// denominator together ([`super::estep::EStepOptions`]); `None`: dense.
+    pub truncation: Option<f64>,
 }
 
 impl CpdParams {
@@ -72,6 +76,7 @@ impl CpdParams {
             parallel: true,
             sigma2_init: None,
             seed: 0,
+            truncation: None,
         }
     }
 }
@@ -106,6 +111,7 @@ impl Default for CpdParams {
             parallel: true,
             sigma2_init: Some(0.08),
             seed: 0,
+            truncation: Some(1e-6),
         }
     }
 }
@@ -129,6 +135,13 @@ pub struct CpdStats {
     /// Rank and kept share of the kernel's trace on the low-rank path.
     pub rank: Option<usize>,
     pub kernel_captured: Option<f64>,
+    /// Seconds before the first iteration (normalisation, kernel, eigenpairs).
+    pub setup_seconds: f64,
+    /// Seconds in E-steps, all iterations together.
+    pub estep_seconds: f64,
+    /// Share of the M x N (template, target) pairs the E-steps evaluated,
+    /// over all iterations (1 when dense).
+    pub pairs_share: f64,
 }
 
 /// The fitted displacement field, usable at any point (not only template points):
@@ -213,6 +226,11 @@ fn validate(template: &[Point3<f64>], target: &[Point3<f64>], p: &CpdParams) -> 
     if let Some(s) = p.sigma2_init {
         if !(s > 0.0 && s.is_finite()) {
             return bad("sigma2_init", s, "must be positive and finite");
+        }
+    }
+    if let Some(e) = p.truncation {
+        if !(e > 0.0 && e < 1.0) {
+            return bad("truncation", e, "must be in (0, 1)");
         }
     }
     Ok(())
@@ -340,12 +358,20 @@ pub fn register_nonrigid(template: &[Point3<f64>], target: &[Point3<f64>], param
     let mut gw = DMatrix::<f64>::zeros(m, 3);
     let mut t = y.clone();
     let mut soa = TemplateSoa::new(&t);
+    let blocks = TargetBlocks::new(&x);
+    let opt = EStepOptions { parallel: params.parallel, truncation: params.truncation };
+    let setup_seconds = start.elapsed().as_secs_f64();
+    let mut estep_seconds = 0.0;
+    let mut pairs = 0u64;
     let mut nll_old = f64::NAN;
     let mut nll = f64::NAN;
     let mut status = CpdStatus::IterationCap;
     let mut iterations = 0;
     while iterations < params.max_iterations {
-        let e = expectation(&soa, &x, sigma2, params.w, params.parallel);
+        let e_start = Instant::now();
+        let e = expectation(&soa, &blocks, sigma2, params.w, opt);
+        estep_seconds += e_start.elapsed().as_secs_f64();
+        pairs += e.pairs;
         let reg: f64 = (0..m).map(|i| (0..3).map(|d| w_mat[(i, d)] * gw[(i, d)]).sum::<f64>()).sum();
         nll = -e.sum_log_den + 1.5 * x.len() as f64 * sigma2.ln() + 0.5 * params.lambda * reg;
         let converged = iterations > 0 && ((nll - nll_old) / nll).abs() < params.tolerance;
@@ -398,6 +424,9 @@ pub fn register_nonrigid(template: &[Point3<f64>], target: &[Point3<f64>], param
         negative_log_likelihood: nll,
         rank: lr.as_ref().map(|k| k.lambda.len()),
         kernel_captured: lr.as_ref().map(|k| k.captured),
+        setup_seconds,
+        estep_seconds,
+        pairs_share: pairs as f64 / (iterations.max(1) * m * x.len()) as f64,
     };
     let field = DisplacementField { y, w: w_mat, beta: params.beta, template_similarity: sy, target_similarity: sx };
     Ok(CpdResult { warped, status, stats, field })
@@ -483,6 +512,25 @@ mod tests {
         assert!(mean_dist(&exact.warped, &x) < 0.3 * mean_dist(&y, &x));
     }
 
+    /// The truncated E-step (the default) against the dense one on a bent,
+    /// stretched box chair: the same registration within 10 micrometres, the
+    /// same iteration count, while evaluating well under all pairs.
+    #[test]
+    fn truncated_path_matches_dense() {
+        let y = box_chair(0.05);
+        let x: Vec<_> = y.iter().map(|p| Point3::new(p.x + 0.05 * p.z * p.z, p.y, p.z * 1.1)).collect();
+        let base = CpdParams { max_iterations: 30, ..CpdParams::default() };
+        assert!(base.truncation.is_some(), "the default is truncated");
+        let tr = register_nonrigid(&y, &x, &base).unwrap();
+        let dense = register_nonrigid(&y, &x, &CpdParams { truncation: None, ..base }).unwrap();
+        assert_eq!(dense.stats.pairs_share, 1.0);
+        assert!(tr.stats.pairs_share < 0.7, "truncation kept {:.2} of the pairs", tr.stats.pairs_share);
+        assert_eq!(tr.stats.iterations, dense.stats.iterations);
+        let d = mean_dist(&tr.warped, &dense.warped);
+        assert!(d < 1e-5, "truncated and dense results differ by {d} m");
+        assert!(mean_dist(&tr.warped, &x) < 0.3 * mean_dist(&y, &x));
+    }
+
     #[test]
     fn bad_input_is_an_error() {
         let y = box_chair(0.1);
@@ -496,6 +544,8 @@ mod tests {
             CpdParams { lambda: -1.0, ..CpdParams::default() },
             CpdParams { max_iterations: 0, ..CpdParams::default() },
             CpdParams { low_rank: Some(0), ..CpdParams::default() },
+            CpdParams { truncation: Some(0.0), ..CpdParams::default() },
+            CpdParams { truncation: Some(1.0), ..CpdParams::default() },
         ] {
             assert!(matches!(register_nonrigid(&y, &y, &p), Err(CpdError::BadParameter { .. })));
         }
@@ -522,6 +572,20 @@ mod tests {
         eprintln!("default: {:.1} mm, {} iterations, {:.3} s", e * 1e3, r.stats.iterations, r.stats.seconds);
         assert!(e <= 0.015, "mean error {:.1} mm > 15 mm", e * 1e3);
         assert!(e < 0.5 * mean_dist(&y, &gt), "no better than not registering");
+    }
+
+    /// On the reference clouds the truncated E-step (the default) gives the
+    /// dense E-step's registration: same iterations, within 10 micrometres.
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "heavy: run with cargo test --release")]
+    fn reference_clouds_truncated_matches_dense() {
+        let Some((y, x, _)) = reference(500, 5000) else { return };
+        let tr = register_nonrigid(&y, &x, &CpdParams::default()).unwrap();
+        let dense = register_nonrigid(&y, &x, &CpdParams { truncation: None, ..CpdParams::default() }).unwrap();
+        assert_eq!(tr.stats.iterations, dense.stats.iterations);
+        let d = mean_dist(&tr.warped, &dense.warped);
+        assert!(d < 1e-5, "truncated and dense differ by {d} m");
+        assert!(tr.stats.pairs_share < 0.5, "truncation kept {:.2} of the pairs", tr.stats.pairs_share);
     }
 
     /// The paper's mode agrees with the peer implementation: PyPI pycpd 2.0.0

@@ -19,8 +19,9 @@ use rayon::prelude::*;
 
 /// Vector width the inner loops are written for (two AVX2 registers of f32).
 pub const LANES: usize = 16;
-/// Target points per parallel work item (and per f32 accumulation run).
-pub const BLOCK: usize = 128;
+/// Target points per block ([`TargetBlocks`]): the unit of parallel work, of
+/// f32 accumulation and of truncation.
+pub const BLOCK: usize = 32;
 
 /// Template positions in f32 structure-of-arrays form, padded to [`LANES`].
 #[derive(Debug, Clone)]
@@ -61,6 +62,108 @@ impl TemplateSoa {
 
 }
 
+/// The target cloud cut into blocks of nearby points: the leaves of a kd-tree
+/// split at block-size multiples along the longest side, built once (the target
+/// does not move). Each block holds its points as f32 structure-of-arrays padded
+/// to [`LANES`], their `|x|^2` in f64, and its bounding box (for truncation).
+#[derive(Debug, Clone)]
+pub struct TargetBlocks {
+    pub n: usize,
+    blocks: Vec<TargetBlock>,
+}
+
+#[derive(Debug, Clone)]
+struct TargetBlock {
+    len: usize,
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    /// `|x_n|^2` of the block's points, in f64, for `sum_n (P^T 1)_n |x_n|^2`.
+    xx: Vec<f64>,
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+impl TargetBlocks {
+    pub fn new(points: &[[f64; 3]]) -> Self {
+        Self::with_block_size(points, BLOCK)
+    }
+
+    /// Blocks of at most `block` points (all full but one).
+    pub fn with_block_size(points: &[[f64; 3]], block: usize) -> Self {
+        let block = block.max(1);
+        let mut idx: Vec<usize> = (0..points.len()).collect();
+        let mut leaves = Vec::new();
+        kd_leaves(points, &mut idx, block, &mut leaves);
+        let blocks = leaves
+            .into_iter()
+            .map(|leaf| {
+                let padded = leaf.len().div_ceil(LANES) * LANES;
+                let mut b = TargetBlock {
+                    len: leaf.len(),
+                    x: vec![0.0; padded],
+                    y: vec![0.0; padded],
+                    z: vec![0.0; padded],
+                    xx: Vec::with_capacity(leaf.len()),
+                    lo: [f32::INFINITY; 3],
+                    hi: [f32::NEG_INFINITY; 3],
+                };
+                for (i, &n) in leaf.iter().enumerate() {
+                    let p = points[n];
+                    let q = [p[0] as f32, p[1] as f32, p[2] as f32];
+                    b.x[i] = q[0];
+                    b.y[i] = q[1];
+                    b.z[i] = q[2];
+                    b.xx.push(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                    for d in 0..3 {
+                        b.lo[d] = b.lo[d].min(q[d]);
+                        b.hi[d] = b.hi[d].max(q[d]);
+                    }
+                }
+                b
+            })
+            .collect();
+        TargetBlocks { n: points.len(), blocks }
+    }
+}
+
+/// Leaves of a kd-tree over `idx`: split along the bounding box's longest side
+/// at a multiple of `block`, so every leaf but one holds exactly `block` points.
+fn kd_leaves(points: &[[f64; 3]], idx: &mut [usize], block: usize, out: &mut Vec<Vec<usize>>) {
+    if idx.len() <= block {
+        if !idx.is_empty() {
+            out.push(idx.to_vec());
+        }
+        return;
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for &i in idx.iter() {
+        for d in 0..3 {
+            lo[d] = lo[d].min(points[i][d]);
+            hi[d] = hi[d].max(points[i][d]);
+        }
+    }
+    let axis = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+    let at = idx.len().div_ceil(block) / 2 * block;
+    idx.select_nth_unstable_by(at, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+    let (left, right) = idx.split_at_mut(at);
+    kd_leaves(points, left, block, out);
+    kd_leaves(points, right, block, out);
+}
+
+/// How the E-step runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EStepOptions {
+    /// Blocks on the rayon thread pool (else on the calling thread, same blocks).
+    pub parallel: bool,
+    /// `Some(eps)`: per target block, skip the template points whose terms are
+    /// all provably below `eps / M` of the block's targets' largest terms, so
+    /// each column loses less than `eps` of its denominator ([`candidates`]);
+    /// `None`: every pair.
+    pub truncation: Option<f64>,
+}
+
 /// Sufficient statistics of one E-step.
 #[derive(Debug, Clone)]
 pub struct EStepStats {
@@ -74,11 +177,13 @@ pub struct EStepStats {
     pub pt1_xx: f64,
     /// `sum_n log(sum_m e_mn + c)` (for the negative log-likelihood).
     pub sum_log_den: f64,
+    /// (template, target) pairs whose term was evaluated (M N when dense).
+    pub pairs: u64,
 }
 
 impl EStepStats {
     fn zeros(m: usize) -> Self {
-        EStepStats { p1: vec![0.0; m], px: vec![[0.0; 3]; m], np: 0.0, pt1_xx: 0.0, sum_log_den: 0.0 }
+        EStepStats { p1: vec![0.0; m], px: vec![[0.0; 3]; m], np: 0.0, pt1_xx: 0.0, sum_log_den: 0.0, pairs: 0 }
     }
 
     fn add(mut self, other: EStepStats) -> Self {
@@ -93,6 +198,7 @@ impl EStepStats {
         self.np += other.np;
         self.pt1_xx += other.pt1_xx;
         self.sum_log_den += other.sum_log_den;
+        self.pairs += other.pairs;
         self
     }
 }
@@ -132,8 +238,21 @@ pub fn fast_exp_neg(x: f32) -> f32 {
 /// Exponent below which [`fast_exp_neg`] returns 0.
 pub const EXP_CUTOFF: f32 = -40.0;
 
-/// One block of target points folded into fresh statistics, in two passes
-/// that keep every accumulator in registers:
+/// Template points as the block kernel reads them: the first `m` of padded
+/// SoA slices (padding has `pad = +inf`), with `index[j]` the template row of
+/// entry j (`None`: entry j is row j).
+#[derive(Clone, Copy)]
+struct TemplateView<'a> {
+    m: usize,
+    x: &'a [f32],
+    y: &'a [f32],
+    z: &'a [f32],
+    pad: &'a [f32],
+    index: Option<&'a [u32]>,
+}
+
+/// One target block folded into `out`, in two passes that keep every
+/// accumulator in registers:
 /// 1. per target n: the column sum `sum_m e_mn` (vectorised over m);
 /// 2. per template point m: `sum_n e_mn / den_n` times (1, x_n) (vectorised
 ///    over the block's targets), recomputing `e_mn`.
@@ -141,47 +260,30 @@ pub const EXP_CUTOFF: f32 = -40.0;
 /// The second `exp` is cheaper than the alternative: a single pass that
 /// accumulates `P1` and `PX` into M-long arrays for every target was bound by
 /// those loads and stores (about 13 ns per pair against about 4 here).
+///
+/// `shift` holds each target's squared distance to its nearest template point
+/// (the log-sum-exp shift, [`nearest2`]); `inv` is scratch of the block's
+/// padded length.
 #[inline(always)]
-fn block_impl(t: &TemplateSoa, block: &[[f64; 3]], k: f32, c: f64) -> EStepStats {
-    let mut out = EStepStats::zeros(t.m);
-    let nb = block.len().div_ceil(LANES) * LANES;
-    let mut bx = vec![0.0f32; nb];
-    let mut by = vec![0.0f32; nb];
-    let mut bz = vec![0.0f32; nb];
-    let mut inv = vec![0.0f32; nb]; // 0 for padding and for unreachable targets
-    let mut shift = vec![0.0f32; nb];
-    for (i, xn) in block.iter().enumerate() {
-        let (x0, x1, x2) = (xn[0] as f32, xn[1] as f32, xn[2] as f32);
-        bx[i] = x0;
-        by[i] = x1;
-        bz[i] = x2;
-        // Column minimum of the squared distance: the shift of log-sum-exp.
-        let mut dmin = [f32::INFINITY; LANES];
-        for (((tx, ty), tz), pd) in
-            t.x.chunks_exact(LANES).zip(t.y.chunks_exact(LANES)).zip(t.z.chunks_exact(LANES)).zip(t.pad.chunks_exact(LANES))
-        {
-            for l in 0..LANES {
-                let dx = x0 - tx[l];
-                let dy = x1 - ty[l];
-                let dz = x2 - tz[l];
-                let d2 = dx * dx + dy * dy + dz * dz + pd[l];
-                dmin[l] = if d2 < dmin[l] { d2 } else { dmin[l] };
-            }
-        }
-        let d_min = dmin.iter().copied().fold(f32::INFINITY, f32::min);
-        shift[i] = d_min;
+fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], inv: &mut [f32], out: &mut EStepStats) {
+    let nb = b.x.len();
+    let (shift, inv) = (&shift[..nb], &mut inv[..nb]);
+    inv.fill(0.0); // stays 0 for padding and for unreachable targets
+    let tm = t.x.len();
+    let (tx, ty, tz, tp) = (&t.x[..tm], &t.y[..tm], &t.z[..tm], &t.pad[..tm]);
+    // Products of denominators (each in [1, 1e15]) between logarithms.
+    let mut den_product = 1.0f64;
+    for i in 0..b.len {
+        let (x0, x1, x2) = (b.x[i], b.y[i], b.z[i]);
+        let d_min = shift[i];
         let mut acc = [0.0f32; LANES];
-        for (((tx, ty), tz), pd) in t
-            .x
-            .chunks_exact(LANES)
-            .zip(t.y.chunks_exact(LANES))
-            .zip(t.z.chunks_exact(LANES))
-            .zip(t.pad.chunks_exact(LANES))
+        for (((cx, cy), cz), pd) in
+            tx.chunks_exact(LANES).zip(ty.chunks_exact(LANES)).zip(tz.chunks_exact(LANES)).zip(tp.chunks_exact(LANES))
         {
             for l in 0..LANES {
-                let dx = x0 - tx[l];
-                let dy = x1 - ty[l];
-                let dz = x2 - tz[l];
+                let dx = x0 - cx[l];
+                let dy = x1 - cy[l];
+                let dz = x2 - cz[l];
                 let d2 = dx * dx + dy * dy + dz * dz;
                 acc[l] += fast_exp_neg((d2 + pd[l] - d_min) * k);
             }
@@ -197,22 +299,30 @@ fn block_impl(t: &TemplateSoa, block: &[[f64; 3]], k: f32, c: f64) -> EStepStats
             }
             continue;
         }
-        out.sum_log_den += den.ln() + k as f64 * d_min as f64;
+        den_product *= den;
+        if !(1e-250..=1e250).contains(&den_product) {
+            out.sum_log_den += den_product.ln();
+            den_product = 1.0;
+        }
+        out.sum_log_den += k as f64 * d_min as f64;
         let pt1 = sum / den;
         out.np += pt1;
-        out.pt1_xx += pt1 * (xn[0] * xn[0] + xn[1] * xn[1] + xn[2] * xn[2]);
+        out.pt1_xx += pt1 * b.xx[i];
         inv[i] = (1.0 / den) as f32;
     }
-    for m in 0..t.m {
-        let (t0, t1, t2) = (t.x[m], t.y[m], t.z[m]);
+    out.sum_log_den += den_product.ln();
+    out.pairs += (t.m * b.len) as u64;
+    for j in 0..t.m {
+        let (t0, t1, t2) = (t.x[j], t.y[j], t.z[j]);
         let mut a1 = [0.0f32; LANES];
         let mut ax = [0.0f32; LANES];
         let mut ay = [0.0f32; LANES];
         let mut az = [0.0f32; LANES];
-        for ((((xs, ys), zs), is), sh) in bx
+        for ((((xs, ys), zs), is), sh) in b
+            .x
             .chunks_exact(LANES)
-            .zip(by.chunks_exact(LANES))
-            .zip(bz.chunks_exact(LANES))
+            .zip(b.y.chunks_exact(LANES))
+            .zip(b.z.chunks_exact(LANES))
             .zip(inv.chunks_exact(LANES))
             .zip(shift.chunks_exact(LANES))
         {
@@ -229,27 +339,205 @@ fn block_impl(t: &TemplateSoa, block: &[[f64; 3]], k: f32, c: f64) -> EStepStats
             }
         }
         let hsum = |a: &[f32; LANES]| a.iter().map(|&v| v as f64).sum::<f64>();
-        out.p1[m] = hsum(&a1);
-        out.px[m] = [hsum(&ax), hsum(&ay), hsum(&az)];
+        let row = match t.index {
+            Some(ix) => ix[j] as usize,
+            None => j,
+        };
+        out.p1[row] += hsum(&a1);
+        let pxr = &mut out.px[row];
+        pxr[0] += hsum(&ax);
+        pxr[1] += hsum(&ay);
+        pxr[2] += hsum(&az);
     }
-    out
+}
+
+/// Per-worker buffers: the gathered candidate template points of one block.
+#[derive(Debug, Default)]
+struct Scratch {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    pad: Vec<f32>,
+    index: Vec<u32>,
+    near: Vec<f32>,
+    shift: Vec<f32>,
+    inv: Vec<f32>,
+}
+
+/// Truncation for one target block B: gather into `s` the template points that
+/// can matter to some target of B and return how many there are.
+///
+/// With `U^2 = min_m maxdist^2(t_m, B)`, every target n of B has its nearest
+/// template point within U, so `d_min,n^2 <= U^2`. A template point with
+/// `mindist^2(t_m, B) > U^2 + r2` therefore has `|x_n - t_m|^2 - d_min,n^2 > r2`
+/// for every n of B: its shifted term is below `exp(-r2 / (2 sigma2))`. With
+/// `r2 = 2 sigma2 ln(M / eps)` the at most M dropped terms of a column sum to
+/// less than `eps`, while its denominator is at least 1 (the nearest point's
+/// shifted term): the relative loss is below eps, as stated. Candidates keep all
+/// their terms (the bound is per block, not per pair).
+#[inline(always)]
+fn candidates(t: &TemplateSoa, b: &TargetBlock, r2: f32, s: &mut Scratch) -> usize {
+    let padded = t.x.len();
+    s.near.clear();
+    s.near.resize(padded, 0.0);
+    let (lo, hi) = (b.lo, b.hi);
+    let mut far = [f32::INFINITY; LANES];
+    for ((((cx, cy), cz), pd), nr) in t
+        .x
+        .chunks_exact(LANES)
+        .zip(t.y.chunks_exact(LANES))
+        .zip(t.z.chunks_exact(LANES))
+        .zip(t.pad.chunks_exact(LANES))
+        .zip(s.near.chunks_exact_mut(LANES))
+    {
+        for l in 0..LANES {
+            let c = [cx[l], cy[l], cz[l]];
+            let mut near2 = 0.0f32;
+            let mut far2 = 0.0f32;
+            for d in 0..3 {
+                let below = lo[d] - c[d];
+                let above = c[d] - hi[d];
+                let gap = below.max(above).max(0.0);
+                let span = (c[d] - lo[d]).abs().max((hi[d] - c[d]).abs());
+                near2 += gap * gap;
+                far2 += span * span;
+            }
+            nr[l] = near2 + pd[l];
+            let f = far2 + pd[l];
+            far[l] = if f < far[l] { f } else { far[l] };
+        }
+    }
+    let u2 = far.iter().copied().fold(f32::INFINITY, f32::min);
+    // Relative slack for f32 rounding of the bounds (it only keeps more points).
+    let threshold = (u2 + r2) * (1.0 + 1e-4);
+    s.x.clear();
+    s.y.clear();
+    s.z.clear();
+    s.pad.clear();
+    s.index.clear();
+    for j in 0..t.m {
+        if s.near[j] <= threshold {
+            s.x.push(t.x[j]);
+            s.y.push(t.y[j]);
+            s.z.push(t.z[j]);
+            s.pad.push(0.0);
+            s.index.push(j as u32);
+        }
+    }
+    let count = s.index.len();
+    let padded = count.div_ceil(LANES) * LANES;
+    s.x.resize(padded, 0.0);
+    s.y.resize(padded, 0.0);
+    s.z.resize(padded, 0.0);
+    s.pad.resize(padded, f32::INFINITY);
+    count
+}
+
+/// Each target's squared distance to its nearest point of the view (the
+/// log-sum-exp shift) into `shift`; returns the largest.
+#[inline(always)]
+fn nearest2(t: TemplateView, b: &TargetBlock, shift: &mut [f32]) -> f32 {
+    let mut worst = 0.0f32;
+    for i in 0..b.len {
+        let (x0, x1, x2) = (b.x[i], b.y[i], b.z[i]);
+        let mut dmin = [f32::INFINITY; LANES];
+        for (((cx, cy), cz), pd) in t
+            .x
+            .chunks_exact(LANES)
+            .zip(t.y.chunks_exact(LANES))
+            .zip(t.z.chunks_exact(LANES))
+            .zip(t.pad.chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                let dx = x0 - cx[l];
+                let dy = x1 - cy[l];
+                let dz = x2 - cz[l];
+                let d2 = dx * dx + dy * dy + dz * dz + pd[l];
+                dmin[l] = if d2 < dmin[l] { d2 } else { dmin[l] };
+            }
+        }
+        let d = dmin.iter().copied().fold(f32::INFINITY, f32::min);
+        shift[i] = d;
+        worst = worst.max(d);
+    }
+    // Padding targets (inv = 0): a zero shift keeps their exp argument <= 0.
+    shift[b.len..b.x.len()].fill(0.0);
+    worst
+}
+
+/// Keep the gathered candidates whose box distance is at most `threshold`
+/// (in place, order kept, padding restored).
+#[inline(always)]
+fn refilter(s: &mut Scratch, count: usize, threshold: f32) -> usize {
+    let mut kept = 0;
+    for j in 0..count {
+        let m = s.index[j] as usize;
+        if s.near[m] <= threshold {
+            s.x[kept] = s.x[j];
+            s.y[kept] = s.y[j];
+            s.z[kept] = s.z[j];
+            s.index[kept] = s.index[j];
+            kept += 1;
+        }
+    }
+    s.index.truncate(kept);
+    let padded = kept.div_ceil(LANES) * LANES;
+    for v in [&mut s.x, &mut s.y, &mut s.z] {
+        v.truncate(padded);
+    }
+    s.pad.truncate(padded);
+    for j in kept..padded {
+        s.pad[j] = f32::INFINITY;
+    }
+    for j in 0..kept {
+        s.pad[j] = 0.0;
+    }
+    kept
+}
+
+/// One block: truncated to its candidates when that leaves out at least a
+/// tenth of the template, else dense. The candidates of [`candidates`] (a
+/// bound through the box alone) are narrowed once more with the block's
+/// actual largest nearest distance in place of `U`: the same argument with
+/// `max_n d_min,n^2 <= U^2`.
+#[inline(always)]
+fn block_step(t: &TemplateSoa, b: &TargetBlock, k: f32, c: f64, r2: Option<f32>, out: &mut EStepStats, s: &mut Scratch) {
+    let nb = b.x.len();
+    s.shift.resize(nb.max(s.shift.len()), 0.0);
+    s.inv.resize(nb.max(s.inv.len()), 0.0);
+    if let Some(r2) = r2 {
+        let mut count = candidates(t, b, r2, s);
+        if 10 * count < 9 * t.m {
+            let loose = TemplateView { m: count, x: &s.x, y: &s.y, z: &s.z, pad: &s.pad, index: Some(&s.index) };
+            let threshold = (nearest2(loose, b, &mut s.shift) + r2) * (1.0 + 1e-4);
+            // Each target's nearest point has box distance <= its d_min <= the
+            // largest, so it survives: the shifts stay exact.
+            count = refilter(s, count, threshold);
+            let view = TemplateView { m: count, x: &s.x, y: &s.y, z: &s.z, pad: &s.pad, index: Some(&s.index) };
+            block_impl(view, b, k, c, &s.shift, &mut s.inv, out);
+            return;
+        }
+    }
+    let full = TemplateView { m: t.m, x: &t.x, y: &t.y, z: &t.z, pad: &t.pad, index: None };
+    nearest2(full, b, &mut s.shift);
+    block_impl(full, b, k, c, &s.shift, &mut s.inv, out);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn block_avx2(t: &TemplateSoa, block: &[[f64; 3]], k: f32, c: f64) -> EStepStats {
-    block_impl(t, block, k, c)
+fn block_avx2(t: &TemplateSoa, b: &TargetBlock, k: f32, c: f64, r2: Option<f32>, out: &mut EStepStats, s: &mut Scratch) {
+    block_step(t, b, k, c, r2, out, s)
 }
 
-fn block(t: &TemplateSoa, block: &[[f64; 3]], k: f32, c: f64) -> EStepStats {
+fn block(t: &TemplateSoa, b: &TargetBlock, k: f32, c: f64, r2: Option<f32>, out: &mut EStepStats, s: &mut Scratch) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports the features the function was compiled for.
-            return unsafe { block_avx2(t, block, k, c) };
+            return unsafe { block_avx2(t, b, k, c, r2, out, s) };
         }
     }
-    block_impl(t, block, k, c)
+    block_step(t, b, k, c, r2, out, s)
 }
 
 /// The outlier constant `c = (2 pi sigma2)^(D/2) w/(1-w) M/N` of CPD (D = 3).
@@ -257,16 +545,29 @@ pub fn outlier_constant(sigma2: f64, w: f64, m: usize, n: usize) -> f64 {
     (2.0 * std::f64::consts::PI * sigma2).powf(1.5) * w / (1.0 - w) * m as f64 / n as f64
 }
 
-/// Run the E-step for template positions `t` (already in `soa`), target `x`.
-/// `parallel = false` runs the same blocks on the calling thread.
-pub fn expectation(soa: &TemplateSoa, x: &[[f64; 3]], sigma2: f64, w: f64, parallel: bool) -> EStepStats {
+/// The truncation radius `r2 = 2 sigma2 ln(M / eps)` (squared, see
+/// [`candidates`]), or `None` for the dense E-step.
+pub fn truncation_radius2(sigma2: f64, m: usize, eps: Option<f64>) -> Option<f32> {
+    let eps = eps?;
+    let r2 = 2.0 * sigma2 * (m as f64 / eps).ln();
+    (eps > 0.0 && eps < 1.0 && r2.is_finite() && r2 > 0.0 && r2 < f32::MAX as f64).then_some(r2 as f32)
+}
+
+/// Run the E-step for template positions `t` (already in `soa`), target blocks `x`.
+pub fn expectation(soa: &TemplateSoa, x: &TargetBlocks, sigma2: f64, w: f64, opt: EStepOptions) -> EStepStats {
+    let m = soa.m;
     let k = (-0.5 / sigma2) as f32;
-    let c = outlier_constant(sigma2, w, soa.m, x.len());
-    let run = |b: &[[f64; 3]]| block(soa, b, k, c);
-    if parallel {
-        x.par_chunks(BLOCK).map(run).reduce(|| EStepStats::zeros(soa.m), EStepStats::add)
+    let c = outlier_constant(sigma2, w, m, x.n);
+    let r2 = truncation_radius2(sigma2, m, opt.truncation);
+    let init = || (EStepStats::zeros(m), Scratch::default());
+    let step = |(mut acc, mut s): (EStepStats, Scratch), b: &TargetBlock| {
+        block(soa, b, k, c, r2, &mut acc, &mut s);
+        (acc, s)
+    };
+    if opt.parallel {
+        x.blocks.par_iter().fold(init, step).map(|(a, _)| a).reduce(|| EStepStats::zeros(m), EStepStats::add)
     } else {
-        x.chunks(BLOCK).map(run).fold(EStepStats::zeros(soa.m), EStepStats::add)
+        x.blocks.iter().fold(init(), step).0
     }
 }
 
@@ -293,6 +594,7 @@ pub fn expectation_reference(t: &[[f64; 3]], x: &[[f64; 3]], sigma2: f64, w: f64
         out.sum_log_den += den.ln() - dmin / (2.0 * sigma2);
         out.np += sum / den;
         out.pt1_xx += sum / den * (xn[0] * xn[0] + xn[1] * xn[1] + xn[2] * xn[2]);
+        out.pairs += m as u64;
         for (i, cm) in col.iter().enumerate() {
             let p = cm / den;
             out.p1[i] += p;
@@ -332,17 +634,21 @@ mod tests {
         assert!(worst < 2e-7, "worst scaled relative error {worst}");
     }
 
+    const DENSE: EStepOptions = EStepOptions { parallel: true, truncation: None };
+
     #[test]
     fn streamed_estep_matches_reference() {
         let t = lcg_points(37, 1, 1.0); // not a multiple of LANES: padding must not leak
         let x = lcg_points(300, 2, 1.2);
+        let xb = TargetBlocks::new(&x);
         // (1e-4, 0): most columns lie beyond exp(-40) of every template point
         // and must still normalise onto their nearest ones, as in f64.
         for &(sigma2, w) in &[(0.5, 0.1), (0.01, 0.0), (0.05, 0.5), (1e-4, 0.0)] {
             let soa = TemplateSoa::new(&t);
-            let fast = expectation(&soa, &x, sigma2, w, true);
-            let serial = expectation(&soa, &x, sigma2, w, false);
+            let fast = expectation(&soa, &xb, sigma2, w, DENSE);
+            let serial = expectation(&soa, &xb, sigma2, w, EStepOptions { parallel: false, ..DENSE });
             let slow = expectation_reference(&t, &x, sigma2, w);
+            assert_eq!(fast.pairs, (t.len() * x.len()) as u64);
             let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-9);
             assert!(rel(fast.np, slow.np) < 1e-5, "sigma2 {sigma2} w {w}: np {} vs {}", fast.np, slow.np);
             assert!(rel(fast.pt1_xx, slow.pt1_xx) < 1e-5);
@@ -352,6 +658,76 @@ mod tests {
                 assert!((fast.p1[m] - serial.p1[m]).abs() < 1e-5 * slow.np.max(1.0));
                 for d in 0..3 {
                     assert!((fast.px[m][d] - slow.px[m][d]).abs() < 1e-5 * slow.np.max(1.0));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn kd_blocks_partition_the_target() {
+        let x = lcg_points(1000, 5, 2.0);
+        let b = TargetBlocks::with_block_size(&x, 64);
+        assert_eq!(b.blocks.iter().map(|b| b.len).sum::<usize>(), 1000);
+        assert_eq!(b.blocks.iter().filter(|b| b.len != 64).count(), 1, "all blocks full but one");
+        // Every point of a block lies in its box; the boxes do not overlap (their
+        // volumes add up to at most the cloud's 8) and are compact: 16 leaves
+        // of a cube are split about 4 times along alternating sides, so no side
+        // is longer than about half the cube's 2.
+        let mut volume = 0.0;
+        let mut longest = 0.0f64;
+        for bl in &b.blocks {
+            for i in 0..bl.len {
+                let q = [bl.x[i], bl.y[i], bl.z[i]];
+                assert!((0..3).all(|d| bl.lo[d] <= q[d] && q[d] <= bl.hi[d]));
+            }
+            volume += (0..3).map(|d| (bl.hi[d] - bl.lo[d]) as f64).product::<f64>();
+            longest = longest.max((0..3).map(|d| (bl.hi[d] - bl.lo[d]) as f64).fold(0.0, f64::max));
+        }
+        assert!(volume <= 8.0, "blocks' boxes cover {volume} of the cloud's 8");
+        assert!(longest < 1.2, "longest block side {longest} of 2");
+    }
+
+    /// The truncated E-step against the dense f64 reference, on a surface
+    /// (targets = template points + noise, as in registration): each
+    /// column loses less than eps of its mass, so `sum_m |P1_m - P1ref_m|` is
+    /// at most `2 eps N` (plus f32 rounding), and the truncation must actually
+    /// skip most pairs once sigma is small.
+    #[test]
+    fn truncated_estep_matches_dense_within_its_bound() {
+        // Template on a sphere of radius 0.5 (a surface, as chairs are).
+        let t: Vec<[f64; 3]> = lcg_points(400, 3, 1.0)
+            .into_iter()
+            .map(|p| {
+                let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() / 0.5;
+                [p[0] / r, p[1] / r, p[2] / r]
+            })
+            .collect();
+        let x: Vec<[f64; 3]> = (0..4000)
+            .map(|i| {
+                let p = t[i % t.len()];
+                let e = lcg_points(1, 100 + i as u64, 0.02)[0];
+                [p[0] + e[0], p[1] + e[1], p[2] + e[2]]
+            })
+            .collect();
+        let xb = TargetBlocks::new(&x);
+        let soa = TemplateSoa::new(&t);
+        for &eps in &[1e-6, 1e-3] {
+            for &(sigma2, w) in &[(0.1, 0.0), (0.01, 0.0), (1e-3, 0.0), (1e-3, 0.2), (1e-4, 0.0)] {
+                let tr = expectation(&soa, &xb, sigma2, w, EStepOptions { parallel: true, truncation: Some(eps) });
+                let dense = expectation(&soa, &xb, sigma2, w, DENSE);
+                let slow = expectation_reference(&t, &x, sigma2, w);
+                let n = x.len() as f64;
+                let l1: f64 = tr.p1.iter().zip(&slow.p1).map(|(a, b)| (a - b).abs()).sum();
+                let l1_dense: f64 = dense.p1.iter().zip(&slow.p1).map(|(a, b)| (a - b).abs()).sum();
+                assert!(l1 <= 2.0 * eps * n + l1_dense + 1e-4 * n, "eps {eps} sigma2 {sigma2}: L1 {l1} (dense {l1_dense})");
+                let lx: f64 =
+                    tr.px.iter().zip(&slow.px).map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).sum::<f64>()).sum();
+                assert!(lx <= 3.0 * (2.0 * eps * n + 1e-4 * n), "eps {eps} sigma2 {sigma2}: PX L1 {lx}");
+                assert!((tr.np - slow.np).abs() <= eps * n + 1e-5 * n);
+                assert!((tr.sum_log_den - slow.sum_log_den).abs() <= eps * n + 1e-5 * n.max(slow.sum_log_den.abs()));
+                let share = tr.pairs as f64 / dense.pairs as f64;
+                if sigma2 <= 1e-3 {
+                    assert!(share < 0.3, "eps {eps} sigma2 {sigma2}: truncation kept {share:.2} of the pairs");
                 }
             }
         }
