@@ -45,7 +45,7 @@ use control::cell::ArmId;
 use control::collision::{ChairObstacle, Scene};
 use control::reach::{assess_dual, DualReach, ReachConfig};
 use perception::registration::matching::{score, MatchParams, MatchScore};
-use perception::registration::visibility::facing_cameras;
+use perception::registration::visibility::{above_ground_band, facing_cameras};
 use perception::registration::{register_visible, CpdError, CpdParams, CpdStatus};
 
 use crate::analysis::{analyse_grasp, Contact, ContactModel};
@@ -72,6 +72,16 @@ pub struct DetectParams {
     pub cameras: Vec<Point3<f64>>,
     /// A template point is visible when its normal faces a camera by more than this cosine.
     pub visible_min_cos: f64,
+    /// Template points lower than this over the floor (m) are not registered and
+    /// not counted in the fit ([`above_ground_band`]: the segmentation removed
+    /// everything within its ground band, 0.03 m, so they cannot have been
+    /// observed). Default 0 (off): measured with `detect-bench --renders
+    /// --ground-band 0.03` on 40 rendered procedural and the 5 real chairs, the
+    /// mask changed the mean fit against the true mesh by +0.1 mm (stools
+    /// +0.9 mm) and cost grasps (ladders: 115 -> 95 in force closure on the
+    /// true chairs), so the leg ends' pull toward the lowest observed points
+    /// helps more than it biases.
+    pub ground_band: f64,
     /// Largest estimated surface fit ([`RegistrationReport::fit_surface`], m) of an
     /// accepted detection. Default 0.016: the done-when bound of 15 mm on the true
     /// surface plus the estimator's median bias (+1.2 mm), both measured by
@@ -109,6 +119,7 @@ impl Default for DetectParams {
             matching: MatchParams::default(),
             cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
             visible_min_cos: 0.05,
+            ground_band: 0.0,
             center_footprint: true,
             prealign_scale: true,
             yaw_candidates: 4,
@@ -451,7 +462,8 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
     let mut scores = Vec::with_capacity(templates.len());
     for (i, t) in templates.iter().enumerate() {
         let see = |pts: &[Point3<f64>], normals: &[Vector3<f64>]| {
-            let visible = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, normals, &p.cameras, p.visible_min_cos) };
+            let facing = if p.cameras.is_empty() { vec![true; pts.len()] } else { facing_cameras(pts, normals, &p.cameras, p.visible_min_cos) };
+            let visible: Vec<bool> = facing.iter().zip(above_ground_band(pts, p.ground_band)).map(|(f, a)| *f && a).collect();
             // a template seen from nowhere (odd normals) is registered whole rather than not at all
             if visible.iter().filter(|v| **v).count() < 10.min(pts.len()) { vec![true; pts.len()] } else { visible }
         };

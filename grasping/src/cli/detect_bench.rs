@@ -14,7 +14,8 @@
 //! camera positions ([`simulated_view`]): area-uniform surface samples kept when
 //! the ray from a camera reaches them unoccluded (parry ray cast against the
 //! mesh) at an incidence below the Kinect's 80° dropout, moved along that ray by
-//! the Kinect v1 axial noise, then voxel-downsampled at 0.02 m like the
+//! the Kinect v1 axial noise, cut at the segmentation's ground band (3 cm: a
+//! desk chair's casters go), then voxel-downsampled at 0.02 m like the
 //! segmentation's output. What it lacks against `render` + `segment`: pixel
 //! quantisation and the statistical outlier removal (the points are all on the
 //! chair anyway). Real meshes are put on the floor at the origin first, as the
@@ -91,6 +92,10 @@ pub struct DetectBenchArgs {
     /// Yaw turns tried before CPD (default: detect's own; 1 = none).
     #[arg(long)]
     pub yaw: Option<usize>,
+    /// Ground band (m): template points lower than this are neither registered nor
+    /// counted in the fit (default: detect's own, 0 = off; the segmentation's band is 0.03).
+    #[arg(long)]
+    pub ground_band: Option<f64>,
     /// Outlier weight w of every CPD stage (default: detect's own).
     #[arg(long)]
     pub w: Option<f64>,
@@ -224,7 +229,9 @@ pub fn simulated_view(mesh: &TriMesh, cameras: &[Point3<f64>], samples: usize, v
             None
         })
         .collect();
-    let pts: Vec<Point3<f64>> = seen.into_iter().flatten().collect();
+    // the segmentation removes the ground with everything within its band
+    let band = perception::segmentation::SegmentParams::default().plane_threshold;
+    let pts: Vec<Point3<f64>> = seen.into_iter().flatten().filter(|p| p.z > band).collect();
     geometry::voxel::voxel_downsample(&PointCloud { points: pts, normals: None }, voxel)
 }
 
@@ -394,6 +401,12 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
             s.w = w;
         }
     }
+    if let Some(b) = a.ground_band {
+        if !(b.is_finite() && (0.0..0.5).contains(&b)) {
+            bail!("--ground-band {b}: must be in [0, 0.5) m");
+        }
+        p.ground_band = b;
+    }
     if a.no_prealign_scale {
         p.prealign_scale = false;
     }
@@ -468,6 +481,8 @@ mod tests {
         // (side points near the floor are seen; the bottom face's interior is not)
         let bottom = v.points.iter().filter(|p| p.z < 0.005 && p.x.abs() < 0.17 && p.y.abs() < 0.17).count();
         assert_eq!(bottom, 0);
+        // nothing within the segmentation's ground band (3 cm) remains
+        assert!(v.points.iter().all(|p| p.z > 0.025), "{:?}", v.points.iter().map(|p| p.z).fold(f64::INFINITY, f64::min));
         let top = v.points.iter().filter(|p| p.z > 0.395).count();
         assert!(top > 100, "top {top}");
         // every point lies within noise (a few mm) of the surface
@@ -495,6 +510,48 @@ mod tests {
         let (lo, hi) = c[0].1.aabb();
         assert_eq!(c[0].0, "box");
         assert!((lo.x + hi.x).abs() < 1e-9 && (lo.y + hi.y).abs() < 1e-9 && lo.z.abs() < 1e-9, "{lo} {hi}");
+    }
+
+    /// A template as the demo database holds it, with few grasps (the fit does not need many).
+    fn small_template(kind: ChairKind, seed: u64) -> Template {
+        let chair = geometry::chair::Chair::generate(kind, seed);
+        let opts = crate::build::BuildOptions {
+            samples: 600,
+            cloud_points: 4000,
+            seed: 1,
+            synthesis: crate::synthesis::SynthesisParams { max_grasps: 6, max_evaluations: Some(150), ..Default::default() },
+            ..Default::default()
+        };
+        let name = format!("{}:{seed}", kind.name());
+        let quiet = crate::build::Progress { samples_done: &|_| {}, kept: &|_| {} };
+        crate::build::build_template(&name, &name, &chair.mesh(), chair.mass_properties(crate::build::CHAIR_DENSITY).com, &opts, &quiet).unwrap().0
+    }
+
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "heavy (two template builds, two detections): run with cargo test --release")]
+    fn a_desk_chair_without_its_casters_is_accepted_and_one_without_its_base_is_refused() {
+        // the bench's desk:1015, whose star base the old segmentation dropped
+        let templates = vec![small_template(ChairKind::Desk, 0), small_template(ChairKind::Stool, 11)];
+        let truth = geometry::chair::Chair::generate(ChairKind::Desk, 1015).mesh();
+        let cams: Vec<Point3<f64>> = CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
+        let view = simulated_view(&truth, &cams, 60_000, 0.02, 0).points;
+        // what the segmentation keeps: the legs above the ground band, not the casters
+        assert!(view.iter().all(|p| p.z > 0.03));
+        assert!(view.iter().filter(|p| p.z < 0.15).count() > 100);
+        let p = DetectParams { reach: None, ..Default::default() };
+        let parry = truth.to_parry();
+        let r = detect(&templates, &view, &p).unwrap();
+        let fit = mean_distance_to_surface(&r.warped_cloud, &parry);
+        eprintln!("with base: {} fit {fit:.4} m, {:?}", r.template, r.registration);
+        assert_eq!(r.template, "desk:0");
+        assert!(r.registration.accepted && fit <= 0.015, "fit {fit} m, {:?}", r.registration);
+        // the seat and back alone (the base lost as another cluster): no template
+        // fits within the bound, and the confidence check says so
+        let seat: Vec<Point3<f64>> = view.iter().filter(|p| p.z > 0.3).copied().collect();
+        let r = detect(&templates, &seat, &p).unwrap();
+        let fit = mean_distance_to_surface(&r.warped_cloud, &parry);
+        eprintln!("without base: {} fit {fit:.4} m, {:?}", r.template, r.registration);
+        assert!(fit > 0.015 && !r.registration.accepted, "fit {fit} m, {:?}", r.registration);
     }
 
     #[test]

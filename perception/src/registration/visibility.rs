@@ -8,8 +8,19 @@
 //! the camera by more than `min_cos`), not a ray cast: it drops faces turned away
 //! from every camera, the case that biases CPD, and keeps faces occluded by other
 //! parts (legs behind legs), which the cloud may still show from the other camera.
+//!
+//! [`above_ground_band`] is the second mask: the segmentation drops every point
+//! within its ground band (`SegmentParams::plane_threshold`, 3 cm) of the floor,
+//! so template points in that band (leg ends, a desk chair's casters) can never
+//! be observed, whichever way they face.
 
 use nalgebra::{Point3, Vector3};
+
+/// Whether each point lies above the ground band (`band` m over the floor z = 0):
+/// the ones below it were removed from the observation with the ground.
+pub fn above_ground_band(points: &[Point3<f64>], band: f64) -> Vec<bool> {
+    points.iter().map(|p| p.z >= band).collect()
+}
 
 pub fn facing_cameras(points: &[Point3<f64>], normals: &[Vector3<f64>], cameras: &[Point3<f64>], min_cos: f64) -> Vec<bool> {
     points
@@ -40,5 +51,12 @@ mod tests {
         // A face turned away from both (normal toward +x+y) is hidden.
         let v = facing_cameras(&[Point3::new(0.0, 0.0, 0.5)], &[Vector3::new(1.0, 1.0, 0.0).normalize()], &cams, 0.05);
         assert_eq!(v, vec![false]);
+    }
+
+    #[test]
+    fn caster_points_within_the_ground_band_are_hidden() {
+        let pts = [Point3::new(0.3, 0.0, 0.01), Point3::new(0.3, 0.0, 0.029), Point3::new(0.3, 0.0, 0.031), Point3::new(0.0, 0.0, 0.45)];
+        assert_eq!(above_ground_band(&pts, 0.03), vec![false, false, true, true]);
+        assert_eq!(above_ground_band(&pts, 0.0), vec![true; 4]);
     }
 }
