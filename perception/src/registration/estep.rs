@@ -6,8 +6,16 @@
 //! `P1` (row sums), `PX` (P times X), `sum_n (P^T 1)_n |x_n|^2`, `Np = 1^T P 1` and
 //! `sum_n log(sum_k e_kn + c)` for the likelihood. So P is streamed: each target
 //! point's column is computed, normalised and folded into the sums at once, in
-//! parallel over blocks of target points (rayon), each block with its own
-//! accumulators that are added at the end.
+//! parallel over blocks of nearby target points ([`TargetBlocks`], rayon), each
+//! worker with its own accumulators that are added at the end.
+//!
+//! Truncation ([`EStepOptions::truncation`], chairlift's default): once sigma is
+//! small against the chair, a target block's columns are all but empty beyond a
+//! radius; each block evaluates only the template points that can reach
+//! `eps / M` of its columns' largest terms ([`candidates`]; the bound is proved
+//! there), so every column loses less than `eps` of its mass. On ../shared/cpd
+//! the first iterations (sigma2 0.08 radii) stay nearly dense, the last ones
+//! evaluate 8 % of the pairs.
 //!
 //! Speed: the column loop runs in f32 over a structure-of-arrays copy of the
 //! template padded to a multiple of [`LANES`], with a polynomial `exp` (relative
@@ -251,44 +259,51 @@ struct TemplateView<'a> {
     index: Option<&'a [u32]>,
 }
 
-/// One target block folded into `out`, in two passes that keep every
-/// accumulator in registers:
-/// 1. per target n: the column sum `sum_m e_mn` (vectorised over m);
-/// 2. per template point m: `sum_n e_mn / den_n` times (1, x_n) (vectorised
-///    over the block's targets), recomputing `e_mn`.
-///
-/// The second `exp` is cheaper than the alternative: a single pass that
-/// accumulates `P1` and `PX` into M-long arrays for every target was bound by
-/// those loads and stores (about 13 ns per pair against about 4 here).
+/// One target block folded into `out`; per target n, two passes over the view
+/// (both vectorised over m):
+/// 1. the shifted terms `e_mn`, kept in a view-long row, and their sum, the
+///    column's denominator;
+/// 2. `e_mn / den_n` times (1, x_n) added to view-long `P1`, `PX` accumulators,
+///    which are added to `out` once per block.
 ///
 /// `shift` holds each target's squared distance to its nearest template point
-/// (the log-sum-exp shift, [`nearest2`]); `inv` is scratch of the block's
-/// padded length.
+/// (the log-sum-exp shift, [`nearest2`]). Row and accumulators (at most 5 x 512
+/// f32) stay in L1. This beats computing each `exp` twice (second pass
+/// vectorised over the block's targets; 3.1 ns per pair on one core) and
+/// storing a whole block's terms (up to 64 KB, out of L1; 2.5 ns): 1.4 ns.
 #[inline(always)]
-fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], inv: &mut [f32], out: &mut EStepStats) {
-    let nb = b.x.len();
-    let (shift, inv) = (&shift[..nb], &mut inv[..nb]);
-    inv.fill(0.0); // stays 0 for padding and for unreachable targets
-    let tm = t.x.len();
-    let (tx, ty, tz, tp) = (&t.x[..tm], &t.y[..tm], &t.z[..tm], &t.pad[..tm]);
+fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], w: &mut Work, out: &mut EStepStats) {
+    let cm = t.x.len();
+    let (tx, ty, tz, tp) = (&t.x[..cm], &t.y[..cm], &t.z[..cm], &t.pad[..cm]);
+    w.e.resize(cm, 0.0);
+    for a in [&mut w.a1, &mut w.ax, &mut w.ay, &mut w.az] {
+        a.clear();
+        a.resize(cm, 0.0);
+    }
+    let (row, a1, ax, ay, az) = (&mut w.e[..cm], &mut w.a1[..cm], &mut w.ax[..cm], &mut w.ay[..cm], &mut w.az[..cm]);
     // Products of denominators (each in [1, 1e15]) between logarithms.
     let mut den_product = 1.0f64;
     for i in 0..b.len {
         let (x0, x1, x2) = (b.x[i], b.y[i], b.z[i]);
         let d_min = shift[i];
         let mut acc = [0.0f32; LANES];
-        for (((cx, cy), cz), pd) in
-            tx.chunks_exact(LANES).zip(ty.chunks_exact(LANES)).zip(tz.chunks_exact(LANES)).zip(tp.chunks_exact(LANES))
+        for ((((cx, cy), cz), pd), er) in tx
+            .chunks_exact(LANES)
+            .zip(ty.chunks_exact(LANES))
+            .zip(tz.chunks_exact(LANES))
+            .zip(tp.chunks_exact(LANES))
+            .zip(row.chunks_exact_mut(LANES))
         {
             for l in 0..LANES {
                 let dx = x0 - cx[l];
                 let dy = x1 - cy[l];
                 let dz = x2 - cz[l];
                 let d2 = dx * dx + dy * dy + dz * dz;
-                acc[l] += fast_exp_neg((d2 + pd[l] - d_min) * k);
+                let v = fast_exp_neg((d2 + pd[l] - d_min) * k);
+                er[l] = v;
+                acc[l] += v;
             }
         }
-        // sum_m e_mn = exp(k d_min) * sum; den = exp(k d_min) * (sum + c exp(-k d_min)).
         let sum: f64 = acc.iter().map(|&a| a as f64).sum();
         let c_shift = if c > 0.0 { c * (-(k as f64) * d_min as f64).exp() } else { 0.0 };
         let den = sum + c_shift;
@@ -308,47 +323,39 @@ fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], i
         let pt1 = sum / den;
         out.np += pt1;
         out.pt1_xx += pt1 * b.xx[i];
-        inv[i] = (1.0 / den) as f32;
+        let wi = (1.0 / den) as f32;
+        let (wx, wy, wz) = (wi * x0, wi * x1, wi * x2);
+        for m in 0..cm {
+            let v = row[m];
+            a1[m] += v * wi;
+            ax[m] += v * wx;
+            ay[m] += v * wy;
+            az[m] += v * wz;
+        }
     }
     out.sum_log_den += den_product.ln();
     out.pairs += (t.m * b.len) as u64;
     for j in 0..t.m {
-        let (t0, t1, t2) = (t.x[j], t.y[j], t.z[j]);
-        let mut a1 = [0.0f32; LANES];
-        let mut ax = [0.0f32; LANES];
-        let mut ay = [0.0f32; LANES];
-        let mut az = [0.0f32; LANES];
-        for ((((xs, ys), zs), is), sh) in b
-            .x
-            .chunks_exact(LANES)
-            .zip(b.y.chunks_exact(LANES))
-            .zip(b.z.chunks_exact(LANES))
-            .zip(inv.chunks_exact(LANES))
-            .zip(shift.chunks_exact(LANES))
-        {
-            for l in 0..LANES {
-                let dx = xs[l] - t0;
-                let dy = ys[l] - t1;
-                let dz = zs[l] - t2;
-                let d2 = dx * dx + dy * dy + dz * dz;
-                let p = fast_exp_neg((d2 - sh[l]) * k) * is[l];
-                a1[l] += p;
-                ax[l] += p * xs[l];
-                ay[l] += p * ys[l];
-                az[l] += p * zs[l];
-            }
-        }
-        let hsum = |a: &[f32; LANES]| a.iter().map(|&v| v as f64).sum::<f64>();
-        let row = match t.index {
+        let r = match t.index {
             Some(ix) => ix[j] as usize,
             None => j,
         };
-        out.p1[row] += hsum(&a1);
-        let pxr = &mut out.px[row];
-        pxr[0] += hsum(&ax);
-        pxr[1] += hsum(&ay);
-        pxr[2] += hsum(&az);
+        out.p1[r] += a1[j] as f64;
+        let pxr = &mut out.px[r];
+        pxr[0] += ax[j] as f64;
+        pxr[1] += ay[j] as f64;
+        pxr[2] += az[j] as f64;
     }
+}
+
+/// Per-worker buffers of [`block_impl`].
+#[derive(Debug, Default)]
+struct Work {
+    e: Vec<f32>,
+    a1: Vec<f32>,
+    ax: Vec<f32>,
+    ay: Vec<f32>,
+    az: Vec<f32>,
 }
 
 /// Per-worker buffers: the gathered candidate template points of one block.
@@ -361,7 +368,7 @@ struct Scratch {
     index: Vec<u32>,
     near: Vec<f32>,
     shift: Vec<f32>,
-    inv: Vec<f32>,
+    work: Work,
 }
 
 /// Truncation for one target block B: gather into `s` the template points that
@@ -410,27 +417,48 @@ fn candidates(t: &TemplateSoa, b: &TargetBlock, r2: f32, s: &mut Scratch) -> usi
     let u2 = far.iter().copied().fold(f32::INFINITY, f32::min);
     // Relative slack for f32 rounding of the bounds (it only keeps more points).
     let threshold = (u2 + r2) * (1.0 + 1e-4);
-    s.x.clear();
-    s.y.clear();
-    s.z.clear();
-    s.pad.clear();
-    s.index.clear();
-    for j in 0..t.m {
-        if s.near[j] <= threshold {
-            s.x.push(t.x[j]);
-            s.y.push(t.y[j]);
-            s.z.push(t.z[j]);
-            s.pad.push(0.0);
-            s.index.push(j as u32);
-        }
+    let room = padded + LANES;
+    for v in [&mut s.x, &mut s.y, &mut s.z, &mut s.pad] {
+        v.resize(room, 0.0);
     }
-    let count = s.index.len();
-    let padded = count.div_ceil(LANES) * LANES;
-    s.x.resize(padded, 0.0);
-    s.y.resize(padded, 0.0);
-    s.z.resize(padded, 0.0);
-    s.pad.resize(padded, f32::INFINITY);
+    s.index.resize(room, 0);
+    // Branch-free compaction: every point is written, the cursor moves on
+    // only for the kept ones.
+    let mut count = 0;
+    for j in 0..t.m {
+        s.x[count] = t.x[j];
+        s.y[count] = t.y[j];
+        s.z[count] = t.z[j];
+        s.index[count] = j as u32;
+        count += (s.near[j] <= threshold) as usize;
+    }
+    pad_view(s, count);
     count
+}
+
+/// Padding after the first `count` gathered points: coordinates 0, `pad` +inf
+/// (and 0 for the points themselves).
+#[inline(always)]
+fn pad_view(s: &mut Scratch, count: usize) {
+    let padded = count.div_ceil(LANES) * LANES;
+    s.pad[..count].fill(0.0);
+    s.pad[count..padded].fill(f32::INFINITY);
+    for v in [&mut s.x, &mut s.y, &mut s.z] {
+        v[count..padded].fill(0.0);
+    }
+}
+
+/// The view of the first `count` gathered points.
+fn gathered(s: &Scratch, count: usize) -> TemplateView<'_> {
+    let padded = count.div_ceil(LANES) * LANES;
+    TemplateView {
+        m: count,
+        x: &s.x[..padded],
+        y: &s.y[..padded],
+        z: &s.z[..padded],
+        pad: &s.pad[..padded],
+        index: Some(&s.index[..count]),
+    }
 }
 
 /// Each target's squared distance to its nearest point of the view (the
@@ -460,38 +488,23 @@ fn nearest2(t: TemplateView, b: &TargetBlock, shift: &mut [f32]) -> f32 {
         shift[i] = d;
         worst = worst.max(d);
     }
-    // Padding targets (inv = 0): a zero shift keeps their exp argument <= 0.
-    shift[b.len..b.x.len()].fill(0.0);
     worst
 }
 
 /// Keep the gathered candidates whose box distance is at most `threshold`
-/// (in place, order kept, padding restored).
+/// (in place, order kept, branch-free as in [`candidates`]).
 #[inline(always)]
 fn refilter(s: &mut Scratch, count: usize, threshold: f32) -> usize {
     let mut kept = 0;
     for j in 0..count {
-        let m = s.index[j] as usize;
-        if s.near[m] <= threshold {
-            s.x[kept] = s.x[j];
-            s.y[kept] = s.y[j];
-            s.z[kept] = s.z[j];
-            s.index[kept] = s.index[j];
-            kept += 1;
-        }
+        let m = s.index[j];
+        s.x[kept] = s.x[j];
+        s.y[kept] = s.y[j];
+        s.z[kept] = s.z[j];
+        s.index[kept] = m;
+        kept += (s.near[m as usize] <= threshold) as usize;
     }
-    s.index.truncate(kept);
-    let padded = kept.div_ceil(LANES) * LANES;
-    for v in [&mut s.x, &mut s.y, &mut s.z] {
-        v.truncate(padded);
-    }
-    s.pad.truncate(padded);
-    for j in kept..padded {
-        s.pad[j] = f32::INFINITY;
-    }
-    for j in 0..kept {
-        s.pad[j] = 0.0;
-    }
+    pad_view(s, kept);
     kept
 }
 
@@ -504,23 +517,24 @@ fn refilter(s: &mut Scratch, count: usize, threshold: f32) -> usize {
 fn block_step(t: &TemplateSoa, b: &TargetBlock, k: f32, c: f64, r2: Option<f32>, out: &mut EStepStats, s: &mut Scratch) {
     let nb = b.x.len();
     s.shift.resize(nb.max(s.shift.len()), 0.0);
-    s.inv.resize(nb.max(s.inv.len()), 0.0);
     if let Some(r2) = r2 {
         let mut count = candidates(t, b, r2, s);
         if 10 * count < 9 * t.m {
-            let loose = TemplateView { m: count, x: &s.x, y: &s.y, z: &s.z, pad: &s.pad, index: Some(&s.index) };
-            let threshold = (nearest2(loose, b, &mut s.shift) + r2) * (1.0 + 1e-4);
+            let mut shift = std::mem::take(&mut s.shift);
+            let threshold = (nearest2(gathered(s, count), b, &mut shift) + r2) * (1.0 + 1e-4);
+            s.shift = shift;
             // Each target's nearest point has box distance <= its d_min <= the
             // largest, so it survives: the shifts stay exact.
             count = refilter(s, count, threshold);
-            let view = TemplateView { m: count, x: &s.x, y: &s.y, z: &s.z, pad: &s.pad, index: Some(&s.index) };
-            block_impl(view, b, k, c, &s.shift, &mut s.inv, out);
+            let mut work = std::mem::take(&mut s.work);
+            block_impl(gathered(s, count), b, k, c, &s.shift, &mut work, out);
+            s.work = work;
             return;
         }
     }
     let full = TemplateView { m: t.m, x: &t.x, y: &t.y, z: &t.z, pad: &t.pad, index: None };
     nearest2(full, b, &mut s.shift);
-    block_impl(full, b, k, c, &s.shift, &mut s.inv, out);
+    block_impl(full, b, k, c, &s.shift, &mut s.work, out);
 }
 
 #[cfg(target_arch = "x86_64")]
