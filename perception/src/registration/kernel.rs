@@ -52,26 +52,44 @@ fn random_block(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
 }
 
 /// The `rank` dominant eigenpairs of the symmetric positive semi-definite `g`.
-/// `power_iterations` subspace iterations (4 is plenty for a Gaussian kernel,
-/// whose spectrum decays fast); `seed` fixes the random start.
+/// At most `power_iterations` subspace iterations (4 is plenty for a Gaussian
+/// kernel, whose spectrum decays fast); they stop early once the subspace is
+/// invariant to working precision, i.e. the Rayleigh-Ritz residual
+/// `||G Q - Q (Q^T G Q)||_F` is below `1e-10 ||Q^T G Q||_F` (a wide kernel,
+/// beta = 14 radii, gets there after one). `seed` fixes the random start.
 pub fn low_rank_kernel(g: &DMatrix<f64>, rank: usize, power_iterations: usize, seed: u64) -> LowRankKernel {
+    low_rank_kernel_counted(g, rank, power_iterations, seed).0
+}
+
+/// [`low_rank_kernel`] and the number of subspace iterations it ran.
+pub fn low_rank_kernel_counted(
+    g: &DMatrix<f64>,
+    rank: usize,
+    power_iterations: usize,
+    seed: u64,
+) -> (LowRankKernel, usize) {
     let m = g.nrows();
     let rank = rank.clamp(1, m);
     let oversample = (rank + 10).min(m);
+    let mut iterations = 0;
     let (basis, evals) = if oversample >= m || 2 * oversample >= m {
         // Small problem: the full eigendecomposition is as cheap.
         let e = nalgebra::SymmetricEigen::new(g.clone());
         (e.eigenvectors, e.eigenvalues)
     } else {
-        let mut z = g * random_block(m, oversample, seed);
-        for _ in 0..power_iterations {
-            let q = z.qr().q();
-            z = g * q;
+        let mut q = (g * random_block(m, oversample, seed)).qr().q();
+        loop {
+            let z = g * &q;
+            let b = q.transpose() * &z;
+            let settled = (&z - &q * &b).norm() <= 1e-10 * b.norm();
+            if settled || iterations >= power_iterations {
+                let b = (&b + b.transpose()) * 0.5;
+                let e = nalgebra::SymmetricEigen::new(b);
+                break (q * e.eigenvectors, e.eigenvalues);
+            }
+            q = z.qr().q();
+            iterations += 1;
         }
-        let q = z.qr().q();
-        let b = q.transpose() * g * &q;
-        let e = nalgebra::SymmetricEigen::new(b);
-        (q * e.eigenvectors, e.eigenvalues)
     };
     let mut order: Vec<usize> = (0..evals.len()).collect();
     order.sort_by(|&a, &b| evals[b].total_cmp(&evals[a]));
@@ -81,7 +99,7 @@ pub fn low_rank_kernel(g: &DMatrix<f64>, rank: usize, power_iterations: usize, s
     let q = DMatrix::from_fn(m, keep.len(), |r, c| basis[(r, keep[c])]);
     let lambda = DVector::from_iterator(keep.len(), keep.iter().map(|&i| evals[i]));
     let captured = lambda.sum() / g.trace();
-    LowRankKernel { q, lambda, captured }
+    (LowRankKernel { q, lambda, captured }, iterations)
 }
 
 #[cfg(test)]
@@ -116,5 +134,26 @@ mod tests {
         let err = (rec - &g).amax();
         assert!(err <= ev[20] * 1.01 + 1e-9, "reconstruction error {err} vs next eigenvalue {}", ev[20]);
         assert!(lr.captured > 0.0 && lr.captured <= 1.0 + 1e-12);
+    }
+
+    /// A wide kernel (beta three times the cloud's extent, as chairlift's
+    /// default) settles after fewer subspace iterations than the cap and still
+    /// gives the full eigendecomposition's pairs; a narrow one uses the cap.
+    #[test]
+    fn wide_kernel_stops_early_and_stays_exact() {
+        let y = grid(12);
+        let g = gaussian_kernel(&y, 3.0);
+        let full = nalgebra::SymmetricEigen::new(g.clone());
+        let mut ev: Vec<f64> = full.eigenvalues.iter().copied().collect();
+        ev.sort_by(|a, b| b.total_cmp(a));
+        let (lr, iterations) = low_rank_kernel_counted(&g, 20, 4, 7);
+        assert!(iterations < 4, "{iterations} subspace iterations");
+        for k in 0..lr.lambda.len() {
+            assert!((lr.lambda[k] - ev[k]).abs() < 1e-9 * ev[0], "eigenvalue {k}: {} vs {}", lr.lambda[k], ev[k]);
+        }
+        let rec = &lr.q * DMatrix::from_diagonal(&lr.lambda) * lr.q.transpose();
+        assert!((rec - &g).amax() < 1e-9 * ev[0]);
+        let (_, narrow) = low_rank_kernel_counted(&gaussian_kernel(&y, 0.3), 20, 4, 7);
+        assert_eq!(narrow, 4);
     }
 }
