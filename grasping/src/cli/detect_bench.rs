@@ -140,6 +140,8 @@ pub struct BenchRow {
     /// Why the others failed on the true chair: [open gripper collides, a pad
     /// closes without touching, a finger link touches before its pad, not force closure].
     pub true_failures: [usize; 4],
+    /// Whether the first-ranked grasp closes in force closure on the true chair (none: no grasp).
+    pub first_force_closure_true: Option<bool>,
     /// Why template grasps were dropped on the reconstruction.
     pub dropped: crate::detect::DropCounts,
     /// Every template's matching criterion value (m), database order.
@@ -257,7 +259,9 @@ fn surface_centroid(mesh: &TriMesh) -> Point3<f64> {
 /// gripper must not intersect it, both fingers must close onto it with their
 /// pads, and the four contacts must be in force closure (template friction,
 /// centre of mass at the true surface centroid).
-pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 4])> {
+/// Returns the count, the failure counts and whether the first-ranked grasp (the
+/// one an episode executes first) is in force closure on the true chair.
+pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 4], Option<bool>)> {
     let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
     let com = surface_centroid(truth);
     let radius = truth.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
@@ -283,7 +287,7 @@ pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) ->
         })
         .collect();
     let count = |k: usize| outcome.iter().filter(|o| **o == k).count();
-    Ok((count(0), [count(1), count(2), count(3), count(4)]))
+    Ok((count(0), [count(1), count(2), count(3), count(4)], outcome.first().map(|o| *o == 0)))
 }
 
 /// The segmented object cloud of a `chairlift-sim render` folder, if it holds both clouds.
@@ -316,7 +320,7 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
     let t = &templates[r.template_index];
     let parry = truth.to_parry();
     let g = &r.registration;
-    let (force_closure_true, true_failures) = force_closure_on_true(&r, t, truth)?;
+    let (force_closure_true, true_failures, first_force_closure_true) = force_closure_on_true(&r, t, truth)?;
     Ok(BenchRow {
         chair: name.to_string(),
         template: r.template.clone(),
@@ -338,6 +342,7 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
         transferred: r.grasps.len(),
         force_closure_true,
         true_failures,
+        first_force_closure_true,
         dropped: r.dropped,
         scores: r.scores.iter().map(|s| (templates[s.template].name.clone(), s.criterion)).collect(),
         iterations: g.iterations,
@@ -372,6 +377,7 @@ fn summary(rows: &[BenchRow]) -> serde_json::Value {
         "within_15mm": rows.iter().filter(|r| r.fit_true <= 0.015).count(),
         "with_transferred_grasps": rows.iter().filter(|r| r.transferred > 0).count(),
         "with_force_closure_on_true": rows.iter().filter(|r| r.force_closure_true > 0).count(),
+        "first_grasp_force_closure_on_true": rows.iter().filter(|r| r.first_force_closure_true == Some(true)).count(),
         "seconds_mean": rows.iter().map(|r| r.seconds).sum::<f64>() / n,
     })
 }
