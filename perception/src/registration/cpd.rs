@@ -517,18 +517,22 @@ mod tests {
     /// same iteration count, while evaluating well under all pairs.
     #[test]
     fn truncated_path_matches_dense() {
+        // The target is sampled apart from the template (finer), so sigma2
+        // settles at the sampling's scale instead of running into f32 noise.
+        let bend = |p: &Point3<f64>| Point3::new(p.x + 0.05 * p.z * p.z, p.y, p.z * 1.1);
         let y = box_chair(0.05);
-        let x: Vec<_> = y.iter().map(|p| Point3::new(p.x + 0.05 * p.z * p.z, p.y, p.z * 1.1)).collect();
+        let x: Vec<_> = box_chair(0.04).iter().map(bend).collect();
+        let gt: Vec<_> = y.iter().map(bend).collect();
         let base = CpdParams { max_iterations: 30, ..CpdParams::default() };
         assert!(base.truncation.is_some(), "the default is truncated");
         let tr = register_nonrigid(&y, &x, &base).unwrap();
         let dense = register_nonrigid(&y, &x, &CpdParams { truncation: None, ..base }).unwrap();
         assert_eq!(dense.stats.pairs_share, 1.0);
-        assert!(tr.stats.pairs_share < 0.7, "truncation kept {:.2} of the pairs", tr.stats.pairs_share);
+        assert!(tr.stats.pairs_share < 0.5, "truncation kept {:.2} of the pairs", tr.stats.pairs_share);
         assert_eq!(tr.stats.iterations, dense.stats.iterations);
         let d = mean_dist(&tr.warped, &dense.warped);
         assert!(d < 1e-5, "truncated and dense results differ by {d} m");
-        assert!(mean_dist(&tr.warped, &x) < 0.3 * mean_dist(&y, &x));
+        assert!(mean_dist(&tr.warped, &gt) < 0.3 * mean_dist(&y, &gt));
     }
 
     #[test]

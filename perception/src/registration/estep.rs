@@ -31,9 +31,12 @@ pub const LANES: usize = 16;
 /// f32 accumulation and of truncation.
 pub const BLOCK: usize = 32;
 
-/// Template positions in f32 structure-of-arrays form, padded to [`LANES`].
+/// Template positions in f32 structure-of-arrays form, in slots: the leaves
+/// of a kd-tree over the initial positions, each padded to [`LANES`] slots, so
+/// every vector chunk holds nearby points (truncation skips whole chunks).
 #[derive(Debug, Clone)]
 pub struct TemplateSoa {
+    /// Number of template points.
     pub m: usize,
     pub x: Vec<f32>,
     pub y: Vec<f32>,
@@ -41,33 +44,49 @@ pub struct TemplateSoa {
     /// Added to squared distances: 0 for real points, +inf for padding (so
     /// padding never sets a column minimum and its exp is exactly 0).
     pub pad: Vec<f32>,
+    /// Template row of each slot, [`PADDING`] for padding.
+    pub order: Vec<u32>,
 }
+
+/// [`TemplateSoa::order`] of a padding slot.
+pub const PADDING: u32 = u32::MAX;
 
 impl TemplateSoa {
     pub fn new(points: &[[f64; 3]]) -> Self {
         let m = points.len();
-        let padded = m.div_ceil(LANES) * LANES;
+        let mut idx: Vec<usize> = (0..m).collect();
+        let mut leaves = Vec::new();
+        kd_leaves(points, &mut idx, LANES, &mut leaves);
+        let mut order = Vec::with_capacity(m + LANES);
+        for leaf in leaves {
+            order.extend(leaf.iter().map(|&i| i as u32));
+            order.resize(order.len().div_ceil(LANES) * LANES, PADDING);
+        }
+        let slots = order.len();
         let mut soa = TemplateSoa {
             m,
-            x: vec![0.0; padded],
-            y: vec![0.0; padded],
-            z: vec![0.0; padded],
-            pad: vec![f32::INFINITY; padded],
+            x: vec![0.0; slots],
+            y: vec![0.0; slots],
+            z: vec![0.0; slots],
+            pad: order.iter().map(|&r| if r == PADDING { f32::INFINITY } else { 0.0 }).collect(),
+            order,
         };
         soa.update(points);
         soa
     }
 
+    /// New positions of the same points (rows as in [`TemplateSoa::new`]).
     pub fn update(&mut self, points: &[[f64; 3]]) {
         assert_eq!(points.len(), self.m);
-        for (i, p) in points.iter().enumerate() {
-            self.x[i] = p[0] as f32;
-            self.y[i] = p[1] as f32;
-            self.z[i] = p[2] as f32;
-            self.pad[i] = 0.0;
+        for (slot, &r) in self.order.iter().enumerate() {
+            if r != PADDING {
+                let p = points[r as usize];
+                self.x[slot] = p[0] as f32;
+                self.y[slot] = p[1] as f32;
+                self.z[slot] = p[2] as f32;
+            }
         }
     }
-
 }
 
 /// The target cloud cut into blocks of nearby points: the leaves of a kd-tree
@@ -243,15 +262,43 @@ pub fn fast_exp_neg(x: f32) -> f32 {
     }
 }
 
+/// Smallest lane, by halving (vector min instructions; no NaN reaches it).
+#[inline(always)]
+fn hmin(mut v: [f32; LANES]) -> f32 {
+    let mut w = LANES / 2;
+    while w > 0 {
+        for l in 0..w {
+            v[l] = if v[l + w] < v[l] { v[l + w] } else { v[l] };
+        }
+        w /= 2;
+    }
+    v[0]
+}
+
+/// Sum of the lanes, by halving.
+#[inline(always)]
+fn hsum(mut v: [f32; LANES]) -> f32 {
+    let mut w = LANES / 2;
+    while w > 0 {
+        for l in 0..w {
+            v[l] += v[l + w];
+        }
+        w /= 2;
+    }
+    v[0]
+}
+
 /// Exponent below which [`fast_exp_neg`] returns 0.
 pub const EXP_CUTOFF: f32 = -40.0;
 
-/// Template points as the block kernel reads them: the first `m` of padded
-/// SoA slices (padding has `pad = +inf`), with `index[j]` the template row of
-/// entry j (`None`: entry j is row j).
+/// Template points as the block kernel reads them: the first `m` entries of
+/// padded SoA slices (padding has `pad = +inf`), with `index[j]` the
+/// [`TemplateSoa`] slot of entry j (`None`: entry j is slot j); `real` points
+/// among them.
 #[derive(Clone, Copy)]
 struct TemplateView<'a> {
     m: usize,
+    real: usize,
     x: &'a [f32],
     y: &'a [f32],
     z: &'a [f32],
@@ -272,7 +319,16 @@ struct TemplateView<'a> {
 /// vectorised over the block's targets; 3.1 ns per pair on one core) and
 /// storing a whole block's terms (up to 64 KB, out of L1; 2.5 ns): 1.4 ns.
 #[inline(always)]
-fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], w: &mut Work, out: &mut EStepStats) {
+fn block_impl(
+    t: TemplateView,
+    order: &[u32],
+    b: &TargetBlock,
+    k: f32,
+    c: f64,
+    shift: &[f32],
+    w: &mut Work,
+    out: &mut EStepStats,
+) {
     let cm = t.x.len();
     let (tx, ty, tz, tp) = (&t.x[..cm], &t.y[..cm], &t.z[..cm], &t.pad[..cm]);
     w.e.resize(cm, 0.0);
@@ -304,7 +360,7 @@ fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], w
                 acc[l] += v;
             }
         }
-        let sum: f64 = acc.iter().map(|&a| a as f64).sum();
+        let sum = hsum(acc) as f64;
         let c_shift = if c > 0.0 { c * (-(k as f64) * d_min as f64).exp() } else { 0.0 };
         let den = sum + c_shift;
         if sum <= 0.0 || !den.is_finite() || c_shift > 1e15 {
@@ -334,12 +390,17 @@ fn block_impl(t: TemplateView, b: &TargetBlock, k: f32, c: f64, shift: &[f32], w
         }
     }
     out.sum_log_den += den_product.ln();
-    out.pairs += (t.m * b.len) as u64;
+    out.pairs += (t.real * b.len) as u64;
     for j in 0..t.m {
-        let r = match t.index {
+        let slot = match t.index {
             Some(ix) => ix[j] as usize,
             None => j,
         };
+        let r = order[slot];
+        if r == PADDING {
+            continue;
+        }
+        let r = r as usize;
         out.p1[r] += a1[j] as f64;
         let pxr = &mut out.px[r];
         pxr[0] += ax[j] as f64;
@@ -414,7 +475,7 @@ fn candidates(t: &TemplateSoa, b: &TargetBlock, r2: f32, s: &mut Scratch) -> usi
             far[l] = if f < far[l] { f } else { far[l] };
         }
     }
-    let u2 = far.iter().copied().fold(f32::INFINITY, f32::min);
+    let u2 = hmin(far);
     // Relative slack for f32 rounding of the bounds (it only keeps more points).
     let threshold = (u2 + r2) * (1.0 + 1e-4);
     let room = padded + LANES;
@@ -422,15 +483,27 @@ fn candidates(t: &TemplateSoa, b: &TargetBlock, r2: f32, s: &mut Scratch) -> usi
         v.resize(room, 0.0);
     }
     s.index.resize(room, 0);
-    // Branch-free compaction: every point is written, the cursor moves on
-    // only for the kept ones.
+    // Chunks (kd leaves of the template) without a candidate are skipped;
+    // within the others a branch-free compaction writes every point and moves
+    // the cursor on only for the kept ones (padding has near = +inf).
     let mut count = 0;
-    for j in 0..t.m {
-        s.x[count] = t.x[j];
-        s.y[count] = t.y[j];
-        s.z[count] = t.z[j];
-        s.index[count] = j as u32;
-        count += (s.near[j] <= threshold) as usize;
+    let (sx, sy, sz, si) = (&mut s.x[..room], &mut s.y[..room], &mut s.z[..room], &mut s.index[..room]);
+    for (ch, nr) in s.near.chunks_exact(LANES).enumerate() {
+        let mut any = false;
+        for l in 0..LANES {
+            any |= nr[l] <= threshold;
+        }
+        if !any {
+            continue;
+        }
+        for l in 0..LANES {
+            let j = ch * LANES + l;
+            sx[count] = t.x[j];
+            sy[count] = t.y[j];
+            sz[count] = t.z[j];
+            si[count] = j as u32;
+            count += (nr[l] <= threshold) as usize;
+        }
     }
     pad_view(s, count);
     count
@@ -453,6 +526,7 @@ fn gathered(s: &Scratch, count: usize) -> TemplateView<'_> {
     let padded = count.div_ceil(LANES) * LANES;
     TemplateView {
         m: count,
+        real: count,
         x: &s.x[..padded],
         y: &s.y[..padded],
         z: &s.z[..padded],
@@ -484,7 +558,7 @@ fn nearest2(t: TemplateView, b: &TargetBlock, shift: &mut [f32]) -> f32 {
                 dmin[l] = if d2 < dmin[l] { d2 } else { dmin[l] };
             }
         }
-        let d = dmin.iter().copied().fold(f32::INFINITY, f32::min);
+        let d = hmin(dmin);
         shift[i] = d;
         worst = worst.max(d);
     }
@@ -527,14 +601,14 @@ fn block_step(t: &TemplateSoa, b: &TargetBlock, k: f32, c: f64, r2: Option<f32>,
             // largest, so it survives: the shifts stay exact.
             count = refilter(s, count, threshold);
             let mut work = std::mem::take(&mut s.work);
-            block_impl(gathered(s, count), b, k, c, &s.shift, &mut work, out);
+            block_impl(gathered(s, count), &t.order, b, k, c, &s.shift, &mut work, out);
             s.work = work;
             return;
         }
     }
-    let full = TemplateView { m: t.m, x: &t.x, y: &t.y, z: &t.z, pad: &t.pad, index: None };
+    let full = TemplateView { m: t.x.len(), real: t.m, x: &t.x, y: &t.y, z: &t.z, pad: &t.pad, index: None };
     nearest2(full, b, &mut s.shift);
-    block_impl(full, b, k, c, &s.shift, &mut s.work, out);
+    block_impl(full, &t.order, b, k, c, &s.shift, &mut s.work, out);
 }
 
 #[cfg(target_arch = "x86_64")]
