@@ -9,8 +9,9 @@ ground-truth rows; fit = mean distance to the nearest target point.
 Two settings are run by every implementation:
   paper     lambda = beta = 3 in metres, w = 0, 30 iterations, CPD's initial sigma2
   chairlift chairlift's default (joint normalisation by the target's centroid and
-            RMS radius, lambda = 0.37, beta = 14, sigma2_init = 0.08, 30 iterations);
-            peers get the same normalised clouds and parameters.
+            RMS radius, lambda = 0.37, beta = 14, sigma2_init = 0.08, 30 iterations,
+            truncated E-step); peers get the same normalised clouds and parameters.
+  chairlift dense  the same with the dense E-step (--truncation 0), chairlift only.
 Time: wall seconds of the registration itself (the binary's own "seconds"; for the
 Python peers the register() call), median of --repeat runs, plus CPU seconds;
 the machine is shared, so wall time includes waiting for a core.
@@ -36,6 +37,10 @@ DATA = os.path.normpath(os.path.join(ROOT, "..", "shared", "cpd"))
 SETTINGS = {
     "paper": dict(lam=3.0, beta=3.0, w=0.0, iterations=30, normalize=False, sigma2=None, args=["--paper"]),
     "chairlift": dict(lam=0.37, beta=14.0, w=0.0, iterations=30, normalize=True, sigma2=0.08, args=[]),
+    # The same with every (template, target) pair in the E-step: what the
+    # truncation saves (peers are exact anyway, so only chairlift runs it).
+    "chairlift dense": dict(lam=0.37, beta=14.0, w=0.0, iterations=30, normalize=True, sigma2=0.08,
+                            args=["--truncation", "0"], peers=False),
 }
 
 
@@ -158,6 +163,8 @@ def main():
     rows = []
     for sname, s in SETTINGS.items():
         for name, fn, reps in impls:
+            if name != "chairlift" and not s.get("peers", True):
+                continue
             runs = [fn(s) for _ in range(max(1, reps))]
             med = dict(runs[0])
             med["seconds"] = statistics.median(r["seconds"] for r in runs)
