@@ -14,7 +14,9 @@
 //!    The winner alone is refined by a narrower CPD ([`refine_winner`], kept
 //!    only if it lowers the criterion). Confidence: the registered points'
 //!    distance to the observed surface ([`surfel_fit`]) and coverage;
-//!    `accepted = false` refuses a bad fit.
+//!    `accepted = false` refuses a bad fit. A refused winner gives way to a
+//!    template within `match_tie` of its criterion that is accepted
+//!    ([`choose_among_ties`]).
 //! 2. [`Warp`] F from the chosen template's points to their registered
 //!    positions; the reconstruction is the template mesh with its vertices
 //!    moved by F ([`warp_mesh`]).
@@ -94,6 +96,11 @@ pub struct DetectParams {
     pub prealign_scale: bool,
     /// Yaw turns tried before CPD (about the footprint centre, in equal steps; 1 = none).
     pub yaw_candidates: usize,
+    /// When the coarse best is refused, the templates whose coarse matching
+    /// criterion is within this fraction of it are refined too, until one is
+    /// accepted; the one closest to the observed surface wins
+    /// ([`choose_among_ties`]); 0: the coarse best alone.
+    pub match_tie: f64,
     /// Neighbours of the warp F.
     pub warp_k: usize,
     pub warp_order: WarpOrder,
@@ -123,6 +130,7 @@ impl Default for DetectParams {
             center_footprint: true,
             prealign_scale: true,
             yaw_candidates: 4,
+            match_tie: 0.05,
             max_fit: 0.016,
             warp_k: 30,
             warp_order: WarpOrder::Linear,
@@ -293,6 +301,9 @@ fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) 
     if !(p.robust_shift.is_finite() && (0.0..=0.05).contains(&p.robust_shift)) {
         return Err(DetectError::Parameter(format!("robust_shift = {} m must be in [0, 0.05]", p.robust_shift)));
     }
+    if !(p.match_tie.is_finite() && p.match_tie >= 0.0) {
+        return Err(DetectError::Parameter(format!("match_tie = {} must be non-negative", p.match_tie)));
+    }
     if p.warp_k == 0 {
         return Err(DetectError::Parameter("warp_k must be at least 1".into()));
     }
@@ -455,10 +466,10 @@ fn assess(r: &perception::registration::CpdResult, visible: &[bool], observed: &
 const YAW_TIE: f64 = 0.05;
 
 /// Step 1: pre-align every template ([`prealign`], best yaw), register its
-/// visible part by the coarse CPD, keep the best explanation.
-fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Matched, DetectError> {
-    let mut best: Option<Matched> = None;
-    let mut best_criterion = f64::INFINITY;
+/// visible part by the coarse CPD, keep the best explanation and the templates
+/// within `match_tie` of it ([`choose_among_ties`] decides between them).
+fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Vec<Matched>, DetectError> {
+    let mut all: Vec<Matched> = Vec::with_capacity(templates.len());
     let mut scores = Vec::with_capacity(templates.len());
     for (i, t) in templates.iter().enumerate() {
         let see = |pts: &[Point3<f64>], normals: &[Vector3<f64>]| {
@@ -493,14 +504,16 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
         let (residual, coverage, fit, accepted) = (rep.residual, rep.coverage, rep.fit, rep.accepted);
         let criterion = p.matching.criterion_value(residual, fit);
         scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, criterion, accepted });
-        if criterion < best_criterion {
-            best_criterion = criterion;
-            best = Some(Matched { index: i, scores: Vec::new(), registration: rep, warped: r.warped, visible });
-        }
+        all.push(Matched { index: i, scores: Vec::new(), registration: rep, warped: r.warped, visible });
     }
-    let mut m = best.expect("validated: at least one template");
-    m.scores = scores;
-    Ok(m)
+    let best = scores.iter().map(|s| s.criterion).fold(f64::INFINITY, f64::min);
+    let mut tied: Vec<Matched> = all.into_iter().filter(|m| scores[m.index].criterion <= best * (1.0 + p.match_tie)).collect();
+    // the best first (on equal criteria, database order)
+    tied.sort_by(|a, b| scores[a.index].criterion.total_cmp(&scores[b.index].criterion).then(a.index.cmp(&b.index)));
+    if let Some(first) = tied.first_mut() {
+        first.scores = scores;
+    }
+    Ok(tied)
 }
 
 /// The default refinement stage: beta = 2 radii (about 0.7 m on a chair),
@@ -537,6 +550,37 @@ fn refine_winner(m: &mut Matched, observed: &[Point3<f64>], p: &DetectParams, na
         }
     }
     Ok(())
+}
+
+/// Step 1c: refine the coarse winner ([`refine_winner`]); only if the
+/// confidence check refuses it, refine the templates whose coarse criterion is
+/// within `match_tie` of it in criterion order until one is accepted, and keep
+/// the one whose registered points lie closest to the observed surface
+/// ([`surfel_fit`], the fit the check gates).
+/// Why: on ikea_ivar the dining, ladder and arched templates score within 3 %
+/// of each other, camera noise decides between them, and the ladder
+/// template's fit is 19-20 mm against the true chair (refused) where the
+/// arched one fits at 10-11 mm. Not for accepted winners: on ikea_agne the
+/// stool (13 mm) and armchair (18 mm) templates tie and their surface fit
+/// estimates differ by 0.5 mm, so the estimate cannot overrule the criterion.
+fn choose_among_ties(tied: Vec<Matched>, mut refine: impl FnMut(&mut Matched) -> Result<(), DetectError>) -> Result<Matched, DetectError> {
+    let mut best: Option<Matched> = None;
+    let mut scores = Vec::new();
+    for mut m in tied {
+        if !m.scores.is_empty() {
+            scores = std::mem::take(&mut m.scores);
+        }
+        if best.as_ref().is_some_and(|b| b.registration.accepted) {
+            break;
+        }
+        refine(&mut m)?;
+        if best.as_ref().is_none_or(|b| m.registration.fit_surface < b.registration.fit_surface) {
+            best = Some(m);
+        }
+    }
+    let mut m = best.expect("validated: at least one template");
+    m.scores = scores;
+    Ok(m)
 }
 
 /// Why one transferred grasp was dropped.
@@ -621,9 +665,9 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     let t0 = Instant::now();
     validate(templates, observed, p)?;
 
-    let mut m = match_template(templates, observed, p)?;
+    let tied = match_template(templates, observed, p)?;
+    let m = choose_among_ties(tied, |m| refine_winner(m, observed, p, &templates[m.index].name))?;
     let t = &templates[m.index];
-    refine_winner(&mut m, observed, p, &t.name)?;
     let t1 = Instant::now();
 
     let bad = |message: String| DetectError::Template { name: t.name.clone(), message };
@@ -725,6 +769,34 @@ mod tests {
         let (moved, _) = prealign(&t, &n, &observed, 0.0, true);
         let err = moved[..16].iter().zip(&observed).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
         assert!(err < 1e-9, "{err}");
+    }
+
+    #[test]
+    fn a_refused_winner_gives_way_to_the_tied_template_nearest_the_surface() {
+        let report = |fit_surface: f64, max_fit: f64| RegistrationReport {
+            iterations: 1, sigma2: 0.0, sigma2_m2: 0.0, seconds: 0.0, status: CpdStatus::Converged, visible_points: 1, template_points: 1,
+            residual: 0.0, fit: 0.0, fit_visible: 0.0, fit_surface, coverage: 1.0, confidence: 1.0, accepted: fit_surface <= max_fit, refined: 0,
+        };
+        let matched = |index: usize| Matched { index, scores: Vec::new(), warped: Vec::new(), visible: Vec::new(), registration: report(0.0, 0.016) };
+        // refinement results by template: 0 refused (21 mm), 1 accepted (12 mm), 2 accepted (8 mm)
+        let refined = [0.021, 0.012, 0.008];
+        let run = |first_fit: f64| {
+            let mut tied: Vec<Matched> = (0..3).map(matched).collect();
+            tied[0].scores = vec![MatchScore { template: 0, residual: 0.0, coverage: 1.0, template_fit: 0.0, criterion: 0.05, accepted: false }];
+            let mut calls = Vec::new();
+            let m = choose_among_ties(tied, |m| {
+                calls.push(m.index);
+                m.registration = report(if m.index == 0 { first_fit } else { refined[m.index] }, 0.016);
+                Ok(())
+            })
+            .unwrap();
+            (m.index, m.scores.len(), calls)
+        };
+        // an accepted winner stays, and nothing else is registered
+        assert_eq!(run(0.010), (0, 1, vec![0]));
+        // a refused one: the tied templates are refined until one is accepted (the first
+        // accepted by criterion order: template 1), and the scores move with the choice
+        assert_eq!(run(0.021), (1, 1, vec![0, 1]));
     }
 
     #[test]

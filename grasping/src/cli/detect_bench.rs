@@ -96,6 +96,10 @@ pub struct DetectBenchArgs {
     /// counted in the fit (default: detect's own, 0 = off; the segmentation's band is 0.03).
     #[arg(long)]
     pub ground_band: Option<f64>,
+    /// When the coarse best is refused, templates within this fraction of its criterion are
+    /// refined too; the closest to the observed surface wins (default: detect's own; 0: off).
+    #[arg(long)]
+    pub match_tie: Option<f64>,
     /// Outlier weight w of every CPD stage (default: detect's own).
     #[arg(long)]
     pub w: Option<f64>,
@@ -412,6 +416,12 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
             bail!("--ground-band {b}: must be in [0, 0.5) m");
         }
         p.ground_band = b;
+    }
+    if let Some(t) = a.match_tie {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("--match-tie {t}: must be non-negative");
+        }
+        p.match_tie = t;
     }
     if a.no_prealign_scale {
         p.prealign_scale = false;
