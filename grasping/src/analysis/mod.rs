@@ -13,6 +13,7 @@
 //! closure independently as a linear program (clarabel), so the two tests can be
 //! checked against each other.
 
+pub mod convex_hull;
 pub mod hull;
 pub mod lp;
 pub mod wrench;

@@ -22,12 +22,13 @@
 //! v1 <= vol3(conv(f)) * vol3(conv(tau - M f))     and symmetrically   vol3(conv(tau)) * vol3(conv(f - N tau))
 //! ```
 //!
-//! Level 1 takes the least-squares M (and N) over the pair's 32 wrenches and the
-//! smaller of the two products (three or four 3-D hulls): measured 4-12x above v1.
+//! Level 1 takes the least-squares M over the pair's 32 wrenches (two 3-D hulls):
+//! measured 4-12x above v1.
 //! All bounds are valid for every pair, so pruning with them never changes the result.
 
 use nalgebra::{Point3, Vector3};
 
+use crate::analysis::convex_hull::{convex_hull, HullFailure};
 use crate::analysis::{grasp_wrenches, ContactModel, Wrench};
 use crate::hypothesis::GraspHypothesis;
 
@@ -87,15 +88,32 @@ fn sheared_product(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> f64 {
     vx * hull_volume_3d(r.iter())
 }
 
-/// Level-1 bound on v1 of the pair (a, b): the smaller sheared fibre product.
+/// Level-1 bound on v1 of the pair (a, b): vol3(conv f) · vol3(conv(tau - M f)).
+///
+/// The symmetric product vol3(conv tau) · vol3(conv(f - N tau)) is not taken:
+/// measured on dining:0 (4,000 samples, exact), of the 24,781 pairs whose force-side
+/// bound reached the top of the search, the torque side pruned 164, for two more
+/// 3-D hulls on each.
 pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
     let f: Vec<Vector3<f64>> = a.forces.iter().chain(b.forces.iter()).cloned().collect();
     let t: Vec<Vector3<f64>> = a.torques.iter().chain(b.torques.iter()).cloned().collect();
-    sheared_product(&f, &t).min(sheared_product(&t, &f))
+    sheared_product(&f, &t)
 }
 
-/// Volume of the 3-D convex hull of the points (0 for a flat set).
+/// Volume of the 3-D convex hull of the points (0 for a flat set), with
+/// chairlift's own hull ([`crate::analysis::convex_hull`]); qhull when round-off
+/// makes that one inconsistent.
 pub fn hull_volume_3d<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> f64 {
+    let p: Vec<Vector3<f64>> = points.clone().cloned().collect();
+    match convex_hull(&p) {
+        Ok(h) => h.volume(),
+        Err(HullFailure::Flat) => 0.0,
+        Err(HullFailure::Inconsistent) => hull_volume_3d_qhull(points),
+    }
+}
+
+/// [`hull_volume_3d`] by qhull alone (the reference of the tests).
+pub fn hull_volume_3d_qhull<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> f64 {
     let n = points.clone().count();
     if n < 4 {
         return 0.0;
@@ -141,6 +159,28 @@ mod tests {
     fn unit_cube_volume() {
         let pts: Vec<Vector3<f64>> = (0..8).map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
         assert!((hull_volume_3d(pts.iter()) - 1.0).abs() < 1e-12);
+        assert!((hull_volume_3d_qhull(pts.iter()) - 1.0).abs() < 1e-12);
+    }
+
+    /// The own 3-D hull gives qhull's volume on the bounds' real inputs (a pair's
+    /// 32 forces and its sheared torques) without falling back.
+    #[test]
+    fn own_3d_hull_agrees_with_qhull_on_pair_wrenches() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let model = ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.45), r: 0.6 };
+        for _ in 0..40 {
+            let a = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
+            let b = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
+            let f: Vec<Vector3<f64>> = a.forces.iter().chain(&b.forces).cloned().collect();
+            let t: Vec<Vector3<f64>> = a.torques.iter().chain(&b.torques).cloned().collect();
+            let m = fit_linear(&f, &t).unwrap();
+            let sheared: Vec<Vector3<f64>> = f.iter().zip(&t).map(|(x, y)| y - m * x).collect();
+            for set in [&f, &t, &sheared] {
+                let own = convex_hull(set).expect("own hull").volume();
+                let qh = hull_volume_3d_qhull(set.iter());
+                assert!((own - qh).abs() <= 1e-9 * qh.max(1e-12), "own {own} vs qhull {qh}");
+            }
+        }
     }
 
     fn random_hyp(rng: &mut ChaCha8Rng) -> GraspHypothesis {
