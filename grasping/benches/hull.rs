@@ -5,6 +5,7 @@
 //!
 //! ```sh
 //! cargo bench -p grasping --bench hull
+//! CHAIRLIFT_BENCH_HULL_PAIRS=20000 cargo bench -p grasping --bench hull   # more pairs
 //! ```
 //!
 //! Prints a Markdown table: microseconds of thread CPU time per hull (one thread), how often the own
@@ -32,7 +33,8 @@ fn main() {
     let r = mesh.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
     let model = ContactModel { mu: opts.mu, com, r };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let pairs: Vec<Vec<grasping::analysis::Wrench>> = (0..1000)
+    let count: usize = std::env::var("CHAIRLIFT_BENCH_HULL_PAIRS").ok().and_then(|v| v.parse().ok()).unwrap_or(1000);
+    let pairs: Vec<Vec<grasping::analysis::Wrench>> = (0..count)
         .map(|_| {
             let (a, b) = (&hyps[rng.random_range(0..hyps.len())], &hyps[rng.random_range(0..hyps.len())]);
             grasp_wrenches(&[a.contacts[0], a.contacts[1], b.contacts[0], b.contacts[1]], &model)

@@ -107,7 +107,7 @@ pub fn convex_hull<const D: usize>(points: &[SVector<f64, D>]) -> Result<ConvexH
     for (_, i) in rest {
         hull.insert_point(i)?;
     }
-    Ok(hull.finish())
+    hull.finish()
 }
 
 /// Step 1: D + 1 affinely independent points, greedily spanning the most volume.
@@ -282,6 +282,14 @@ impl<'a, const D: usize> Builder<'a, D> {
                     k += 1;
                 }
             }
+            // Orient every facet alike: det(vertices - interior) > 0. New facets
+            // inherit the order of the facet they replace (p in place of one
+            // vertex), which keeps the sign on a correct hull; see `finish`.
+            let columns: [SVector<f64, D>; D] = std::array::from_fn(|k| self.points[vertices[k] as usize] - self.interior);
+            if determinant(columns) < 0.0 {
+                vertices.swap(0, 1);
+                neighbours.swap(0, 1);
+            }
             let id = self.push(vertices, neighbours, None)?;
             self.alive.push(id);
         }
@@ -415,18 +423,24 @@ impl<'a, const D: usize> Builder<'a, D> {
     }
 
     /// Step 3: the facets with their cone volumes.
-    fn finish(self) -> ConvexHull<D> {
+    ///
+    /// Every facet must come out positively oriented: the vertex order it
+    /// inherited and its determinant agree on a correct hull, and a facet folded
+    /// over by round-off (its part of the boundary covered twice) shows up as a
+    /// negative one — [`HullFailure::Inconsistent`] rather than a volume too large.
+    fn finish(self) -> Result<ConvexHull<D>, HullFailure> {
         let factorial: f64 = (1..=D).map(|k| k as f64).product();
-        let facets = self
-            .alive
-            .iter()
-            .map(|&f| {
-                let w = &self.facets[f as usize];
-                let columns: [SVector<f64, D>; D] = std::array::from_fn(|k| self.points[w.vertices[k] as usize] - self.interior);
-                Facet { vertices: w.vertices, normal: w.normal, offset: w.offset, cone_volume: determinant(columns).abs() / factorial }
-            })
-            .collect();
-        ConvexHull { facets, interior: self.interior, created: self.created }
+        let mut facets = Vec::with_capacity(self.alive.len());
+        for &f in &self.alive {
+            let w = &self.facets[f as usize];
+            let columns: [SVector<f64, D>; D] = std::array::from_fn(|k| self.points[w.vertices[k] as usize] - self.interior);
+            let det = determinant(columns);
+            if !(det > 0.0) {
+                return Err(HullFailure::Inconsistent);
+            }
+            facets.push(Facet { vertices: w.vertices, normal: w.normal, offset: w.offset, cone_volume: det / factorial });
+        }
+        Ok(ConvexHull { facets, interior: self.interior, created: self.created })
     }
 }
 
