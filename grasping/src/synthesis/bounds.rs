@@ -26,7 +26,7 @@
 //! measured 4-12x above v1.
 //! All bounds are valid for every pair, so pruning with them never changes the result.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::analysis::convex_hull::{convex_hull, HullFailure};
 use crate::analysis::{grasp_wrenches, ContactModel, Wrench};
@@ -40,6 +40,11 @@ pub struct HypothesisWrenches {
     pub torques: Vec<Vector3<f64>>,
     pub torque_lo: Vector3<f64>,
     pub torque_hi: Vector3<f64>,
+    pub force_lo: Vector3<f64>,
+    pub force_hi: Vector3<f64>,
+    /// Sums of f f^T and tau f^T: a pair's least-squares shear from two additions.
+    pub ff: Matrix3<f64>,
+    pub tf: Matrix3<f64>,
 }
 
 impl HypothesisWrenches {
@@ -49,7 +54,11 @@ impl HypothesisWrenches {
         let torques: Vec<Vector3<f64>> = wrenches.iter().map(|w| Vector3::new(w[3], w[4], w[5])).collect();
         let torque_lo = torques.iter().fold(Vector3::repeat(f64::INFINITY), |a, t| a.inf(t));
         let torque_hi = torques.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |a, t| a.sup(t));
-        HypothesisWrenches { wrenches, forces, torques, torque_lo, torque_hi }
+        let force_lo = forces.iter().fold(Vector3::repeat(f64::INFINITY), |a, t| a.inf(t));
+        let force_hi = forces.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |a, t| a.sup(t));
+        let ff = forces.iter().map(|f| f * f.transpose()).sum();
+        let tf = torques.iter().zip(&forces).map(|(t, f)| t * f.transpose()).sum();
+        HypothesisWrenches { wrenches, forces, torques, torque_lo, torque_hi, force_lo, force_hi, ff, tf }
     }
 }
 
@@ -58,12 +67,30 @@ pub fn force_ball_volume(mu: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * (1.0 + mu * mu).powf(1.5)
 }
 
-/// Level-0 bound on v1 of the pair (a, b).
+/// Level-0 bound on v1 of the pair (a, b): the force projection's volume is at
+/// most the ball's or the forces' box; the torque fibre lies in the box of the
+/// torques and in the box of the sheared torques `tau - M f` (M the pair's
+/// least-squares shear, from the per-hypothesis sums). A few hundred flops.
 pub fn v1_bound_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: f64) -> f64 {
-    let lo = a.torque_lo.inf(&b.torque_lo);
-    let hi = a.torque_hi.sup(&b.torque_hi);
-    let e = hi - lo;
-    force_ball * e.x * e.y * e.z
+    let volume = |lo: Vector3<f64>, hi: Vector3<f64>| {
+        let e = hi - lo;
+        e.x * e.y * e.z
+    };
+    let force = force_ball.min(volume(a.force_lo.inf(&b.force_lo), a.force_hi.sup(&b.force_hi)));
+    let mut fibre = volume(a.torque_lo.inf(&b.torque_lo), a.torque_hi.sup(&b.torque_hi));
+    if let Some(inv) = (a.ff + b.ff).try_inverse() {
+        let m = (a.tf + b.tf) * inv;
+        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        for h in [a, b] {
+            for (t, f) in h.torques.iter().zip(&h.forces) {
+                let r = t - m * f;
+                lo = lo.inf(&r);
+                hi = hi.sup(&r);
+            }
+        }
+        fibre = fibre.min(volume(lo, hi));
+    }
+    force * fibre
 }
 
 /// Least-squares M with y ~ M x over the point pairs (None if x is degenerate).
