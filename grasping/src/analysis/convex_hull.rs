@@ -157,6 +157,10 @@ struct Builder<'a, const D: usize> {
     epoch: u32,
     /// Open-addressing table pairing new facets across their shared (D-3)-faces.
     table: Vec<Slot>,
+    /// Per facet: its distance to the point being inserted (valid when seen).
+    distance: Vec<f64>,
+    visible: Vec<u32>,
+    created_buffer: Vec<(u32, usize)>,
     created: usize,
 }
 
@@ -175,7 +179,22 @@ struct Slot {
 
 impl<'a, const D: usize> Builder<'a, D> {
     fn new(points: &'a [SVector<f64, D>], interior: SVector<f64, D>, tolerance: f64) -> Self {
-        Builder { points, interior, tolerance, facets: Vec::new(), alive: Vec::new(), free: Vec::new(), seen: Vec::new(), epoch: 0, table: Vec::new(), created: 0 }
+        let slots = 64 * points.len();
+        Builder {
+            points,
+            interior,
+            tolerance,
+            facets: Vec::with_capacity(slots),
+            alive: Vec::with_capacity(slots),
+            free: Vec::new(),
+            seen: Vec::with_capacity(slots),
+            distance: Vec::with_capacity(slots),
+            epoch: 0,
+            table: Vec::new(),
+            visible: Vec::new(),
+            created_buffer: Vec::new(),
+            created: 0,
+        }
     }
 
     /// Hyperplane through the facet's vertices, oriented away from the interior.
@@ -263,6 +282,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             None => {
                 self.facets.push(w);
                 self.seen.push(0);
+                self.distance.push(0.0);
                 (self.facets.len() - 1) as u32
             }
         };
@@ -329,21 +349,30 @@ impl<'a, const D: usize> Builder<'a, D> {
         self.epoch += 1;
         let epoch = self.epoch;
         let x = self.points[p as usize];
-        let mut visible = Vec::new();
+        let mut visible = std::mem::take(&mut self.visible);
+        let mut created = std::mem::take(&mut self.created_buffer);
+        visible.clear();
+        created.clear();
         for &f in &self.alive {
             let w = &self.facets[f as usize];
-            if w.normal.dot(&x) + w.offset > self.tolerance {
+            let d = w.normal.dot(&x) + w.offset;
+            if d > self.tolerance {
                 self.seen[f as usize] = epoch;
+                self.distance[f as usize] = d;
                 visible.push(f);
             }
         }
-        if visible.is_empty() {
-            return Ok(());
-        }
-        // One new facet per horizon ridge: the visible facet's vertices with the
-        // ridge's missing vertex replaced by p.
-        let mut created: Vec<(u32, usize)> = Vec::new();
-        for &f in &visible {
+        let result = if visible.is_empty() { Ok(()) } else { self.replace_visible(p, &x, &visible, &mut created) };
+        self.visible = visible;
+        self.created_buffer = created;
+        result
+    }
+
+    /// One new facet per horizon ridge: the visible facet's vertices with the
+    /// ridge's missing vertex replaced by p; then the visible facets go.
+    fn replace_visible(&mut self, p: u32, x: &SVector<f64, D>, visible: &[u32], created: &mut Vec<(u32, usize)>) -> Result<(), HullFailure> {
+        let epoch = self.epoch;
+        for &f in visible {
             for k in 0..D {
                 let g = self.facets[f as usize].neighbours[k];
                 if self.seen[g as usize] == epoch {
@@ -354,7 +383,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 let mut neighbours = [EMPTY; D];
                 neighbours[k] = g;
                 let (wf, wg) = (&self.facets[f as usize], &self.facets[g as usize]);
-                let (d_f, d_g) = (wf.normal.dot(&x) + wf.offset, wg.normal.dot(&x) + wg.offset);
+                let (d_f, d_g) = (self.distance[f as usize], wg.normal.dot(x) + wg.offset);
                 let plane = self.pencil_plane(wf, wg, d_f, d_g, &vertices);
                 let id = self.push(vertices, neighbours, plane)?;
                 let back = self.facets[g as usize].neighbours.iter().position(|&n| n == f).ok_or(HullFailure::Inconsistent)?;
@@ -362,8 +391,8 @@ impl<'a, const D: usize> Builder<'a, D> {
                 created.push((id, k));
             }
         }
-        self.link_new_facets(&created)?;
-        for &f in &visible {
+        self.link_new_facets(created)?;
+        for &f in visible {
             self.facets[f as usize].alive = false;
             self.free.push(f);
         }
