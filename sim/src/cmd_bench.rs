@@ -42,7 +42,7 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 
 pub fn markdown(r: &BenchReport) -> String {
     let mut s = String::new();
-    s.push_str("| chair | template | fit (mm) | detected | reachable | lifted | reason | detect+plan (s) | episode (s) |\n");
+    s.push_str("| chair | template | surface fit (mm) | detected | reachable | lifted | reason | detect+plan (s) | episode (s) |\n");
     s.push_str("|---|---|---:|:-:|:-:|:-:|---|---:|---:|\n");
     let yn = |b: bool| if b { "yes" } else { "no" };
     for row in &r.rows {
@@ -51,7 +51,7 @@ pub fn markdown(r: &BenchReport) -> String {
             "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1} |\n",
             chair,
             row.template.as_deref().unwrap_or("-"),
-            opt(row.fit.map(|f| f * 1000.0), 1),
+            opt(row.fit_surface.map(|f| f * 1000.0), 1),
             yn(row.detected),
             yn(row.reachable),
             yn(row.lifted),
@@ -110,4 +110,42 @@ pub fn run(a: Args) -> Result<ExitCode> {
         write!(std::io::stdout(), "{}", markdown(&report)).context("writing the table to stdout")?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sim::episode::bench::{summarise, BenchRow};
+    use sim::episode::StageSeconds;
+
+    /// The table's fit column is the surface fit detect's refusal check uses, not
+    /// the mean over every template point (hidden parts included); the JSON row
+    /// keeps both keys.
+    #[test]
+    fn table_prints_the_surface_fit_and_json_keeps_both_fits() {
+        let row = BenchRow {
+            chair: "desk:1009".into(),
+            kind: "desk".into(),
+            template: Some("desk:0".into()),
+            fit: Some(0.0213),
+            fit_surface: Some(0.0071),
+            coverage: Some(0.95),
+            detected: true,
+            reachable: true,
+            lifted: true,
+            failed_stage: None,
+            reason: String::new(),
+            lift_height: 0.2,
+            tilt_deg: 3.0,
+            seconds: StageSeconds { detection: Some(0.5), total: 20.0, ..Default::default() },
+        };
+        let summary = summarise(std::slice::from_ref(&row));
+        let report = BenchReport { rows: vec![row], summary };
+        let md = markdown(&report);
+        assert!(md.starts_with("| chair | template | surface fit (mm) |"), "{md}");
+        assert!(md.contains("| desk:1009 | desk:0 | 7.1 |") && !md.contains("21.3"), "{md}");
+        let json = serde_json::to_value(&report).unwrap();
+        assert_eq!(json["rows"][0]["fit"], 0.0213);
+        assert_eq!(json["rows"][0]["fit_surface"], 0.0071);
+    }
 }

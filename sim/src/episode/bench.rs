@@ -46,7 +46,14 @@ pub struct BenchRow {
     pub chair: String,
     pub kind: String,
     pub template: Option<String>,
+    /// Mean distance of every warped template point to the observed cloud (m),
+    /// parts no camera sees included (a desk chair's column and casters): kept
+    /// for JSON readers; not what decides acceptance.
     pub fit: Option<f64>,
+    /// Estimated surface fit of the registered (camera-facing) template points
+    /// (m; `RegistrationReport::fit_surface`): the value detect's refusal check
+    /// compares with its limit, and the one the table prints.
+    pub fit_surface: Option<f64>,
     pub coverage: Option<f64>,
     pub detected: bool,
     pub reachable: bool,
@@ -65,6 +72,7 @@ impl BenchRow {
             kind: r.kind.clone(),
             template: r.template.clone(),
             fit: r.registration.as_ref().map(|x| x.fit),
+            fit_surface: r.registration.as_ref().map(|x| x.fit_surface),
             coverage: r.registration.as_ref().map(|x| x.coverage),
             detected: r.detected,
             reachable: r.reachable,
@@ -182,6 +190,7 @@ pub fn bench(
                 },
                 template: None,
                 fit: None,
+                fit_surface: None,
                 coverage: None,
                 detected: false,
                 reachable: false,
@@ -221,6 +230,7 @@ mod tests {
             kind: kind.into(),
             template: None,
             fit: None,
+            fit_surface: None,
             coverage: None,
             detected: det.is_some(),
             reachable: det.is_some(),

@@ -266,8 +266,8 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     let r = &result.registration;
     if !r.accepted {
         let why = format!(
-            "registration of template {} refused (fit {:.3} m, coverage {:.2}, confidence {:.2})",
-            result.template, r.fit, r.coverage, r.confidence
+            "registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})",
+            result.template, r.fit_surface, r.coverage, r.confidence
         );
         art.detect = Some(result);
         return finish(report, seconds, art, Some(Stage::Detect), why);
