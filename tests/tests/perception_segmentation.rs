@@ -146,3 +146,42 @@ fn real_chairs_segment_cleanly() {
         check(&o, name);
     }
 }
+
+/// desk:1009 rendered as the lift benchmark renders it (`--seed 1`): its gas
+/// column is hidden under the seat from both cameras, so the star base (legs and
+/// casters, below 0.26 m) is a cluster of its own below the seat-and-back.
+/// The stacked-cluster rule keeps it: the base the cameras saw is covered by the
+/// object; the paper's rule (largest cluster only) drops all of it, which is what
+/// made the benchmark's desk chairs refused at detect.
+#[test]
+fn a_desk_chair_split_at_its_hidden_column_keeps_its_star_base() {
+    const BASE_TOP: f64 = 0.26;
+    let chair = Chair::generate(ChairKind::Desk, 1009);
+    let mesh = chair.mesh();
+    let views = views_of(&mesh, sim::node::frame_seed(1, 0));
+    let surface = mesh.to_parry();
+    let base_seen: Vec<Point3<f64>> = views
+        .iter()
+        .flat_map(|v| v.cloud.points.iter().step_by(3))
+        .filter(|p| p.z > 0.05 && p.z < BASE_TOP && surface.distance_to_local_point(p, false) < 0.01)
+        .copied()
+        .collect();
+    assert!(base_seen.len() >= 300, "the cameras see the star base: {} raw points", base_seen.len());
+
+    let paper = segment(&views, &SegmentParams { stacked_min_points: 0, ..Default::default() }).unwrap();
+    let low = paper.object.points.iter().filter(|p| p.z < BASE_TOP).count();
+    assert_eq!(low, 0, "desk:1009 no longer splits at its column (largest cluster has {low} base points): the test needs a chair that does");
+
+    let seg = segment(&views, &SegmentParams::default()).unwrap();
+    assert!(seg.stacked >= 1, "stacked clusters kept: {}", seg.stacked);
+    let obj = &seg.object.points;
+    let base_kept = obj.iter().filter(|p| p.z < BASE_TOP).count();
+    let near_obj = Near::new(obj, 0.05);
+    let covered = base_seen.iter().filter(|p| near_obj.any_within(p, 0.03)).count() as f64 / base_seen.len() as f64;
+    eprintln!("desk:1009: object {} points, {base_kept} below {BASE_TOP} m, {} stacked, base coverage {:.1} %", obj.len(), seg.stacked, 100.0 * covered);
+    assert!(base_kept >= 200, "star base kept: only {base_kept} object points below {BASE_TOP} m");
+    assert!(covered >= 0.97, "the object covers only {:.1} % of the star base the cameras saw", 100.0 * covered);
+    // and the whole chair still segments cleanly: on the surface, no floor, every seen part
+    let o = evaluate(&mesh, Some(&chair), sim::node::frame_seed(1, 0), "desk:1009");
+    check(&o, "desk:1009");
+}
