@@ -30,6 +30,10 @@ pub const LANES: usize = 16;
 /// Target points per block ([`TargetBlocks`]): the unit of parallel work, of
 /// f32 accumulation and of truncation.
 pub const BLOCK: usize = 32;
+/// Blocks per parallel chunk of the E-step: the chunks, not the thread count or
+/// work-stealing, fix the order of the sums, so a seed gives the same result on
+/// every run and machine (5,000 targets: 20 chunks for 2 cores to share).
+pub const ESTEP_CHUNK_BLOCKS: usize = 8;
 
 /// Template positions in f32 structure-of-arrays form, in slots: the leaves
 /// of a kd-tree over the initial positions, each padded to [`LANES`] slots, so
@@ -653,7 +657,13 @@ pub fn expectation(soa: &TemplateSoa, x: &TargetBlocks, sigma2: f64, w: f64, opt
         (acc, s)
     };
     if opt.parallel {
-        x.blocks.par_iter().fold(init, step).map(|(a, _)| a).reduce(|| EStepStats::zeros(m), EStepStats::add)
+        // Fixed chunks of blocks summed in chunk order: rayon's fold/reduce
+        // splits where work-stealing happens to, so the float sums (and the
+        // registration, the grasps, a marginal lift) changed from run to run
+        // of the same seed at ~1e-9.
+        let parts: Vec<EStepStats> =
+            x.blocks.par_chunks(ESTEP_CHUNK_BLOCKS).map(|chunk| chunk.iter().fold(init(), step).0).collect();
+        parts.into_iter().reduce(EStepStats::add).unwrap_or_else(|| EStepStats::zeros(m))
     } else {
         x.blocks.iter().fold(init(), step).0
     }
@@ -747,6 +757,32 @@ mod tests {
                 for d in 0..3 {
                     assert!((fast.px[m][d] - slow.px[m][d]).abs() < 1e-5 * slow.np.max(1.0));
                 }
+            }
+        }
+    }
+
+    /// The parallel E-step gives the same bits on 1, 2 or 4 threads and on every
+    /// repetition: its sums go in a fixed order, whatever rayon's work-stealing
+    /// does (a fold/reduce left 1e-9 differences that a marginal lift turned
+    /// into different bench outcomes for one seed).
+    #[test]
+    fn parallel_estep_is_bit_identical_across_threads_and_runs() {
+        let t = lcg_points(300, 11, 1.0);
+        let x = lcg_points(5000, 12, 1.1);
+        let xb = TargetBlocks::new(&x);
+        let soa = TemplateSoa::new(&t);
+        let run = |threads: usize, truncation: Option<f64>| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| expectation(&soa, &xb, 0.01, 0.1, EStepOptions { parallel: true, truncation }))
+        };
+        for truncation in [None, Some(1e-6)] {
+            let one = run(1, truncation);
+            for threads in [2, 4, 4, 2, 4] {
+                let other = run(threads, truncation);
+                let bits = |s: &EStepStats| {
+                    (s.p1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), s.px.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>(), [s.np, s.pt1_xx, s.sum_log_den].map(f64::to_bits), s.pairs)
+                };
+                assert!(bits(&one) == bits(&other), "{threads} threads, truncation {truncation:?}: np {} vs {}", other.np, one.np);
             }
         }
     }

@@ -90,7 +90,9 @@ pub fn mean_spacing(cloud: &[Point3<f64>]) -> f64 {
             cloud.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
         })
         .filter(|d| d.is_finite())
-        .sum();
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum(); // summed in order: a parallel sum's split varies from run to run
     s / cloud.len().max(1) as f64
 }
 
@@ -106,7 +108,8 @@ pub fn score(warped: &[Point3<f64>], observed: &[Point3<f64>], p: &MatchParams) 
     let residual = d.iter().map(|v| v.min(p.cap)).sum::<f64>() / n;
     let tau = p.tau.max(2.0 * mean_spacing(warped));
     let coverage = d.iter().filter(|&&v| v <= tau).count() as f64 / n;
-    let fit = warped.par_iter().map(|w| nearest(w, observed)).sum::<f64>() / warped.len().max(1) as f64;
+    // summed in order (a parallel sum's split, and so its rounding, varies from run to run)
+    let fit = warped.par_iter().map(|w| nearest(w, observed)).collect::<Vec<f64>>().iter().sum::<f64>() / warped.len().max(1) as f64;
     (residual, coverage, fit)
 }
 
