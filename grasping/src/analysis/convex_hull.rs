@@ -21,8 +21,12 @@
 //!    A new facet's hyperplane is the combination of its two old neighbours'
 //!    that passes through the point ([`Builder::pencil_plane`]), a few flops;
 //!    Gram-Schmidt on its vertices only when that combination cancels.
-//! 3. Volume: the sum over facets of the simplex spanned with the interior point
-//!    (a D x D determinant each).
+//! 3. Volume: the sum over facets of the simplex spanned with the interior point.
+//!    A new facet's simplex volume follows from the one it replaces by a ratio
+//!    of two values of the same pencil ([`Builder::new_cone`]); its sign is the
+//!    orientation check: a facet folded over by round-off (part of the boundary
+//!    covered twice) comes out negative, [`HullFailure::Inconsistent`], instead of
+//!    a volume too large.
 //!
 //! Points within the tolerance of a facet count as inside; a coplanar piece of the
 //! boundary (the 8 pyramid edges of one contact lie in one 2-plane) is simply
@@ -88,6 +92,8 @@ struct Work<const D: usize> {
     neighbours: [u32; D],
     normal: SVector<f64, D>,
     offset: f64,
+    /// Signed volume of the simplex (interior, vertices...) in this vertex order.
+    cone: f64,
     alive: bool,
 }
 
@@ -259,7 +265,7 @@ impl<'a, const D: usize> Builder<'a, D> {
             return None;
         }
         n /= norm;
-        let offset = -vertices.iter().map(|&v| n.dot(&self.points[v as usize])).sum::<f64>() / D as f64;
+        let offset = (g.offset * d_f - f.offset * d_g) / norm;
         let worst = vertices.iter().map(|&v| (n.dot(&self.points[v as usize]) + offset).abs()).fold(0.0, f64::max);
         if !(worst <= self.tolerance * 1e-2) || n.dot(&self.interior) + offset >= 0.0 {
             return None;
@@ -267,13 +273,38 @@ impl<'a, const D: usize> Builder<'a, D> {
         Some((n, offset))
     }
 
-    fn push(&mut self, vertices: [u32; D], neighbours: [u32; D], plane: Option<(SVector<f64, D>, f64)>) -> Result<u32, HullFailure> {
+    /// Signed volume of the simplex (interior, vertices...).
+    fn cone_by_determinant(&self, vertices: &[u32; D]) -> f64 {
+        let factorial: f64 = (1..=D).map(|k| k as f64).product();
+        determinant(std::array::from_fn(|k| self.points[vertices[k] as usize] - self.interior)) / factorial
+    }
+
+    /// Signed cone volume of the new facet (f with p in place of `v_k`) from
+    /// f's: both simplices share the interior point and the ridge, and the
+    /// determinant is affine in the one column that differs, vanishing on the
+    /// hyperplane through the interior point and the ridge. That hyperplane is
+    /// `H(x) = d_f(c) d_g(x) - d_g(c) d_f(x)` in the pencil of f and g, so the
+    /// ratio of the volumes is `H(p) / H(v_k)`: three dot products instead of a
+    /// determinant. None when `v_k` lies too close to g's plane for the ratio.
+    fn new_cone(&self, f: &Work<D>, g: &Work<D>, d_f_p: f64, d_g_p: f64, k: usize) -> Option<f64> {
+        let c = &self.interior;
+        let (d_f_c, d_g_c) = (f.normal.dot(c) + f.offset, g.normal.dot(c) + g.offset);
+        let v_k = &self.points[f.vertices[k] as usize];
+        let (d_f_v, d_g_v) = (f.normal.dot(v_k) + f.offset, g.normal.dot(v_k) + g.offset);
+        let h_v = d_f_c * d_g_v - d_g_c * d_f_v;
+        if !(d_g_v.abs() > self.tolerance * 10.0) {
+            return None;
+        }
+        Some(f.cone * (d_f_c * d_g_p - d_g_c * d_f_p) / h_v)
+    }
+
+    fn push(&mut self, vertices: [u32; D], neighbours: [u32; D], plane: Option<(SVector<f64, D>, f64)>, cone: f64) -> Result<u32, HullFailure> {
         let (normal, offset) = match plane {
             Some(p) => p,
             None => self.plane(&vertices).ok_or(HullFailure::Inconsistent)?,
         };
         self.created += 1;
-        let w = Work { vertices, neighbours, normal, offset, alive: true };
+        let w = Work { vertices, neighbours, normal, offset, cone, alive: true };
         let id = match self.free.pop() {
             Some(id) => {
                 self.facets[id as usize] = w;
@@ -305,12 +336,13 @@ impl<'a, const D: usize> Builder<'a, D> {
             // Orient every facet alike: det(vertices - interior) > 0. New facets
             // inherit the order of the facet they replace (p in place of one
             // vertex), which keeps the sign on a correct hull; see `finish`.
-            let columns: [SVector<f64, D>; D] = std::array::from_fn(|k| self.points[vertices[k] as usize] - self.interior);
-            if determinant(columns) < 0.0 {
+            let mut cone = self.cone_by_determinant(&vertices);
+            if cone < 0.0 {
                 vertices.swap(0, 1);
                 neighbours.swap(0, 1);
+                cone = -cone;
             }
-            let id = self.push(vertices, neighbours, None)?;
+            let id = self.push(vertices, neighbours, None, cone)?;
             self.alive.push(id);
         }
         Ok(())
@@ -385,7 +417,13 @@ impl<'a, const D: usize> Builder<'a, D> {
                 let (wf, wg) = (&self.facets[f as usize], &self.facets[g as usize]);
                 let (d_f, d_g) = (self.distance[f as usize], wg.normal.dot(x) + wg.offset);
                 let plane = self.pencil_plane(wf, wg, d_f, d_g, &vertices);
-                let id = self.push(vertices, neighbours, plane)?;
+                let cone = self.new_cone(wf, wg, d_f, d_g, k).unwrap_or_else(|| self.cone_by_determinant(&vertices));
+                // A correct hull keeps every facet positively oriented; a negative
+                // cone is a facet folded over by round-off.
+                if !(cone > 0.0) {
+                    return Err(HullFailure::Inconsistent);
+                }
+                let id = self.push(vertices, neighbours, plane, cone)?;
                 let back = self.facets[g as usize].neighbours.iter().position(|&n| n == f).ok_or(HullFailure::Inconsistent)?;
                 self.facets[g as usize].neighbours[back] = id;
                 created.push((id, k));
@@ -451,24 +489,16 @@ impl<'a, const D: usize> Builder<'a, D> {
         Ok(())
     }
 
-    /// Step 3: the facets with their cone volumes.
-    ///
-    /// Every facet must come out positively oriented: the vertex order it
-    /// inherited and its determinant agree on a correct hull, and a facet folded
-    /// over by round-off (its part of the boundary covered twice) shows up as a
-    /// negative one — [`HullFailure::Inconsistent`] rather than a volume too large.
+    /// Step 3: the facets with their cone volumes (kept up to date on creation).
     fn finish(self) -> Result<ConvexHull<D>, HullFailure> {
-        let factorial: f64 = (1..=D).map(|k| k as f64).product();
-        let mut facets = Vec::with_capacity(self.alive.len());
-        for &f in &self.alive {
-            let w = &self.facets[f as usize];
-            let columns: [SVector<f64, D>; D] = std::array::from_fn(|k| self.points[w.vertices[k] as usize] - self.interior);
-            let det = determinant(columns);
-            if !(det > 0.0) {
-                return Err(HullFailure::Inconsistent);
-            }
-            facets.push(Facet { vertices: w.vertices, normal: w.normal, offset: w.offset, cone_volume: det / factorial });
-        }
+        let facets = self
+            .alive
+            .iter()
+            .map(|&f| {
+                let w = &self.facets[f as usize];
+                Facet { vertices: w.vertices, normal: w.normal, offset: w.offset, cone_volume: w.cone }
+            })
+            .collect();
         Ok(ConvexHull { facets, interior: self.interior, created: self.created })
     }
 }

@@ -180,7 +180,7 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let model = ContactModel { mu: 0.8, com: Point3::new(0.0, 0.0, 0.45), r: 0.6 };
-        let mut pad = |rng: &mut rand_chacha::ChaCha8Rng| {
+        let pad = |rng: &mut rand_chacha::ChaCha8Rng| {
             let c = Point3::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(0.2..0.9));
             let n = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
             let w = rng.random_range(0.01..0.06);
