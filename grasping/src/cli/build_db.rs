@@ -133,6 +133,7 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
             "hypotheses_above_min_z": s.hypotheses_above_min_z,
             "pairs_total": s.pairs_total,
             "pairs_bounded": s.pairs_bounded,
+            "pairs_force_hulls": s.pairs_force_hulls,
             "pairs_evaluated": s.pairs_evaluated,
             "pairs_colliding": s.pairs_colliding,
             "force_closure_pairs": s.force_closure_pairs,

@@ -67,52 +67,52 @@ pub fn force_ball_volume(mu: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * (1.0 + mu * mu).powf(1.5)
 }
 
-/// Level-0 bound on v1 of the pair (a, b): the force projection's volume is at
-/// most the ball's or the forces' box; the torque fibre lies in the box of the
-/// torques and in the box of the sheared torques `tau - M f` (M the pair's
-/// least-squares shear, from the per-hypothesis sums). A few hundred flops.
+/// Volume of the box of the three coordinates' ranges.
+fn box_volume(lo: Vector3<f64>, hi: Vector3<f64>) -> f64 {
+    let e = hi - lo;
+    e.x * e.y * e.z
+}
+
+/// The pair's least-squares shear: torque ~ M force over its 32 wrenches, from
+/// the per-hypothesis sums (None if the forces are degenerate; any M is valid).
+pub fn pair_shear(a: &HypothesisWrenches, b: &HypothesisWrenches) -> Option<Matrix3<f64>> {
+    (a.ff + b.ff).try_inverse().map(|inv| (a.tf + b.tf) * inv)
+}
+
+fn sheared_torques<'a>(a: &'a HypothesisWrenches, b: &'a HypothesisWrenches) -> impl Iterator<Item = Vector3<f64>> + 'a {
+    let m = pair_shear(a, b).unwrap_or_else(Matrix3::zeros);
+    [a, b].into_iter().flat_map(move |h| h.torques.iter().zip(&h.forces).map(move |(t, f)| t - m * f))
+}
+
+/// Bound on the volume of the pair's force projection without a hull: the ball
+/// holding every pyramid edge force, or the forces' box.
+pub fn force_volume_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: f64) -> f64 {
+    force_ball.min(box_volume(a.force_lo.inf(&b.force_lo), a.force_hi.sup(&b.force_hi)))
+}
+
+/// Level-0 bound on v1 of the pair (a, b): [`force_volume_box`] times the box of
+/// the torques or of the sheared torques `tau - M f`, whichever is smaller. A few
+/// hundred flops, no hull.
 pub fn v1_bound_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: f64) -> f64 {
-    let volume = |lo: Vector3<f64>, hi: Vector3<f64>| {
-        let e = hi - lo;
-        e.x * e.y * e.z
-    };
-    let force = force_ball.min(volume(a.force_lo.inf(&b.force_lo), a.force_hi.sup(&b.force_hi)));
-    let mut fibre = volume(a.torque_lo.inf(&b.torque_lo), a.torque_hi.sup(&b.torque_hi));
-    if let Some(inv) = (a.ff + b.ff).try_inverse() {
-        let m = (a.tf + b.tf) * inv;
-        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
-        for h in [a, b] {
-            for (t, f) in h.torques.iter().zip(&h.forces) {
-                let r = t - m * f;
-                lo = lo.inf(&r);
-                hi = hi.sup(&r);
-            }
-        }
-        fibre = fibre.min(volume(lo, hi));
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for r in sheared_torques(a, b) {
+        lo = lo.inf(&r);
+        hi = hi.sup(&r);
     }
-    force * fibre
+    let fibre = box_volume(a.torque_lo.inf(&b.torque_lo), a.torque_hi.sup(&b.torque_hi)).min(box_volume(lo, hi));
+    force_volume_box(a, b, force_ball) * fibre
 }
 
-/// Least-squares M with y ~ M x over the point pairs (None if x is degenerate).
-fn fit_linear(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> Option<nalgebra::Matrix3<f64>> {
-    let mut xx = nalgebra::Matrix3::zeros();
-    let mut yx = nalgebra::Matrix3::zeros();
-    for (a, b) in x.iter().zip(y) {
-        xx += a * a.transpose();
-        yx += b * a.transpose();
-    }
-    xx.try_inverse().map(|inv| yx * inv)
+/// vol3(conv(tau - M f)), the hull of the sheared torques: level 1a multiplies
+/// it by [`force_volume_box`], level 1b by [`force_hull_volume`].
+pub fn sheared_torque_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
+    let r: Vec<Vector3<f64>> = sheared_torques(a, b).collect();
+    hull_volume_3d(r.iter())
 }
 
-/// vol3(conv(x)) * vol3(conv(y - M x)) with the least-squares M (any M is valid).
-fn sheared_product(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> f64 {
-    let vx = hull_volume_3d(x.iter());
-    if vx == 0.0 {
-        return 0.0;
-    }
-    let m = fit_linear(x, y).unwrap_or_else(nalgebra::Matrix3::zeros);
-    let r: Vec<Vector3<f64>> = x.iter().zip(y).map(|(a, b)| b - m * a).collect();
-    vx * hull_volume_3d(r.iter())
+/// vol3(conv f) of the pair's 32 forces.
+pub fn force_hull_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
+    hull_volume_3d(a.forces.iter().chain(b.forces.iter()))
 }
 
 /// Level-1 bound on v1 of the pair (a, b): vol3(conv f) · vol3(conv(tau - M f)).
@@ -122,9 +122,7 @@ fn sheared_product(x: &[Vector3<f64>], y: &[Vector3<f64>]) -> f64 {
 /// bound reached the top of the search, the torque side pruned 164, for two more
 /// 3-D hulls on each.
 pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
-    let f: Vec<Vector3<f64>> = a.forces.iter().chain(b.forces.iter()).cloned().collect();
-    let t: Vec<Vector3<f64>> = a.torques.iter().chain(b.torques.iter()).cloned().collect();
-    sheared_product(&f, &t)
+    force_hull_volume(a, b) * sheared_torque_volume(a, b)
 }
 
 /// Volume of the 3-D convex hull of the points (0 for a flat set), with
@@ -200,7 +198,7 @@ mod tests {
             let b = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
             let f: Vec<Vector3<f64>> = a.forces.iter().chain(&b.forces).cloned().collect();
             let t: Vec<Vector3<f64>> = a.torques.iter().chain(&b.torques).cloned().collect();
-            let m = fit_linear(&f, &t).unwrap();
+            let m = pair_shear(&a, &b).unwrap();
             let sheared: Vec<Vector3<f64>> = f.iter().zip(&t).map(|(x, y)| y - m * x).collect();
             for set in [&f, &t, &sheared] {
                 let own = convex_hull(set).expect("own hull").volume();

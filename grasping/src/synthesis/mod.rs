@@ -13,6 +13,7 @@
 
 pub mod bounds;
 pub mod nms;
+pub mod queue;
 pub mod search;
 
 pub use nms::{arms_similar, dual_similar, NmsParams};

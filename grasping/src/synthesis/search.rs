@@ -7,8 +7,9 @@
 //!
 //! [`synthesize`] produces that order lazily: every pair enters with its cheap
 //! level-0 upper bound on Q (all pairs, sorted once); when a bound reaches the
-//! top it is refined to the level-1 bound, and a level-1 bound at the top is
-//! replaced by the pair's exact Q (gripper-gripper collision, 6-D hull, force
+//! top it is refined to level 1a (the sheared torques' 3-D hull times a bound
+//! on the forces' volume), at the top again to level 1b (times the forces' 3-D
+//! hull), and a level-1b bound at the top is replaced by the pair's exact Q (gripper-gripper collision, 6-D hull, force
 //! closure; invalid pairs vanish). An exact Q at the top is at least every
 //! remaining bound (bounds sort before exact values at equal Q), hence at least
 //! every remaining true Q: it is the next pair of the exhaustive order. Work is
@@ -32,12 +33,12 @@
 //! dominate the distance term).
 
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 use rayon::prelude::*;
 
-use super::bounds::{force_ball_volume, v1_bound_box, v1_bound_hulls, HypothesisWrenches};
+use super::bounds::{force_ball_volume, force_hull_volume, force_volume_box, sheared_torque_volume, v1_bound_box, HypothesisWrenches};
 use super::nms::dual_similar;
+use super::queue::MonotoneQueue;
 use super::{ArmGrasp, DualGrasp, SynthesisParams};
 use crate::analysis::{wrench_hull_metrics, ContactModel};
 use crate::gripper::GripperParams;
@@ -53,8 +54,11 @@ pub struct SynthesisStats {
     /// Candidate pairs among the hypotheses above min_z (with `reach_arms` set: only
     /// pairs whose nearest-arm assignment gives each grasp an arm that reaches it).
     pub pairs_total: usize,
-    /// Pairs whose level-1 (two 3-D hulls) bound was computed.
+    /// Pairs whose level-1a bound (the sheared torques' 3-D hull) was computed.
     pub pairs_bounded: usize,
+    /// Of those, pairs whose level-1b bound (also the forces' 3-D hull) was computed.
+    #[serde(default)]
+    pub pairs_force_hulls: usize,
     /// Pairs evaluated exactly (gripper-gripper check, then the 6-D hull).
     pub pairs_evaluated: usize,
     /// Of those, grippers intersecting each other.
@@ -201,8 +205,11 @@ enum Refined {
 enum Level {
     // order matters: at equal value a bound ranks above an exact Q
     Exact = 0,
+    /// Level 1b: force hull × sheared torque hull.
     Hulls = 1,
-    Box = 2,
+    /// Level 1a: force ball or box × sheared torque hull (its volume kept in `v1`).
+    Fibre = 2,
+    Box = 3,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -335,14 +342,14 @@ pub fn synthesize(
     let mut stats = SynthesisStats { hypotheses: hyps.len(), hypotheses_above_min_z: n, pairs_total: stream.len(), exact: true, ..Default::default() };
     stream.par_sort_unstable_by(|a, b| b.cmp(a));
     let mut next = 0usize; // stream[next..] not yet in the heap, in descending order
-    let mut heap: BinaryHeap<Item> = BinaryHeap::new();
+    let mut heap = MonotoneQueue::new(stream.first().map_or(1.0, |s| s.value), |it: &Item| it.value);
     let mut nms = Suppressor { params, kept: Vec::new(), suppressed: 0 };
-    let batch_size = 32 * rayon::current_num_threads().max(1);
+    let batch_size = 128 * rayon::current_num_threads().max(1);
     'search: loop {
         // pop the top item from the union of the sorted stream and the heap
-        let pop = |heap: &mut BinaryHeap<Item>, next: &mut usize| -> Option<Item> {
-            match (stream.get(*next), heap.peek()) {
-                (Some(s), Some(h)) if s > h => {
+        let pop = |heap: &mut MonotoneQueue<Item>, next: &mut usize| -> Option<Item> {
+            match (stream.get(*next), heap.peek().copied()) {
+                (Some(s), Some(h)) if *s > h => {
                     *next += 1;
                     Some(*s)
                 }
@@ -389,8 +396,14 @@ pub fn synthesize(
                 let (i, j) = (it.i as usize, it.j as usize);
                 match it.level {
                     Level::Box => {
-                        let value = params.w_v1 * v1_bound_hulls(&p.wrenches[i], &p.wrenches[j]) + dist_term(&p, i, j, params, d_bbox);
-                        Refined::Bound(Item { value: value.min(it.value), level: Level::Hulls, ..*it })
+                        let (a, b) = (&p.wrenches[i], &p.wrenches[j]);
+                        let fibre = sheared_torque_volume(a, b);
+                        let value = params.w_v1 * force_volume_box(a, b, ball) * fibre + dist_term(&p, i, j, params, d_bbox);
+                        Refined::Bound(Item { value: value.min(it.value), level: Level::Fibre, v1: fibre, ..*it })
+                    }
+                    Level::Fibre => {
+                        let value = params.w_v1 * force_hull_volume(&p.wrenches[i], &p.wrenches[j]) * it.v1 + dist_term(&p, i, j, params, d_bbox);
+                        Refined::Bound(Item { value: value.min(it.value), level: Level::Hulls, v1: 0.0, ..*it })
                     }
                     _ => match evaluate_exact(&p, i, j, gripper, params, d_bbox) {
                         Exact::Valid { q, v1, epsilon } => Refined::Valid(Item { value: q, level: Level::Exact, v1, epsilon, ..*it }),
@@ -403,7 +416,11 @@ pub fn synthesize(
         for r in refined {
             match r {
                 Refined::Bound(item) => {
-                    stats.pairs_bounded += 1;
+                    if item.level == Level::Fibre {
+                        stats.pairs_bounded += 1;
+                    } else {
+                        stats.pairs_force_hulls += 1;
+                    }
                     heap.push(item);
                 }
                 Refined::Valid(item) => {
