@@ -185,7 +185,8 @@ struct Slot {
 
 impl<'a, const D: usize> Builder<'a, D> {
     fn new(points: &'a [SVector<f64, D>], interior: SVector<f64, D>, tolerance: f64) -> Self {
-        let slots = 64 * points.len();
+        // Facets made on the way: about 2n in 3-D, up to about 60n for 32 points in 6-D.
+        let slots = if D <= 3 { 4 * points.len() } else { 64 * points.len() };
         Builder {
             points,
             interior,

@@ -6,8 +6,9 @@
 //! point `c` is `(f, (c - com) × f / r)`, with `r` the largest distance of the
 //! model from its centre of mass, so forces and torques have the same scale.
 //!
-//! `W_L1` is the convex hull of all contact wrenches (6-D, qhull,
-//! [`hull::wrench_hull_metrics`]). The grasp is in force closure iff the origin
+//! `W_L1` is the convex hull of all contact wrenches (6-D,
+//! [`hull::wrench_hull_metrics`]: chairlift's own incremental hull,
+//! [`convex_hull`], checked against qhull, which it falls back to). The grasp is in force closure iff the origin
 //! lies strictly inside `W_L1`; `epsilon_1` is the distance from the origin to the
 //! nearest facet and `v1` the hull volume. [`lp::force_closure_lp`] decides force
 //! closure independently as a linear program (clarabel), so the two tests can be
