@@ -4,12 +4,10 @@
 //! constraint of Algorithm 1 rejects the samples.
 //!
 //! ```sh
-//! cargo bench -p grasping --bench build_db        # 10,000 samples, at most 3,000 exact pair evaluations
-//! CHAIRLIFT_BENCH_SAMPLES=2000 CHAIRLIFT_BENCH_MAX_EVALUATIONS=none cargo bench -p grasping --bench build_db   # exact
+//! cargo bench -p grasping --bench build_db        # 10,000 samples, exact (about 30 s per template)
+//! CHAIRLIFT_BENCH_SAMPLES=2000 cargo bench -p grasping --bench build_db        # the reference's 2,000 trials
+//! CHAIRLIFT_BENCH_MAX_EVALUATIONS=3000 cargo bench -p grasping --bench build_db # at most 3,000 exact pair evaluations
 //! ```
-//!
-//! The exact search at 10,000 samples takes many minutes (grasping/README.md,
-//! "Benchmark"), hence the default cap.
 //!
 //! Prints one table row per template; times are wall seconds of this process
 //! (the machine may be shared: compare with `/usr/bin/time` CPU seconds).
@@ -65,10 +63,7 @@ fn env_usize(name: &str) -> Option<usize> {
 
 fn main() {
     let samples = env_usize("CHAIRLIFT_BENCH_SAMPLES").unwrap_or(10_000);
-    let max_evaluations = match std::env::var("CHAIRLIFT_BENCH_MAX_EVALUATIONS").as_deref() {
-        Ok("none") => None,
-        _ => Some(env_usize("CHAIRLIFT_BENCH_MAX_EVALUATIONS").unwrap_or(3000)),
-    };
+    let max_evaluations = env_usize("CHAIRLIFT_BENCH_MAX_EVALUATIONS");
     let opts = BuildOptions { samples, seed: 1, synthesis: SynthesisParams { max_evaluations, ..Default::default() }, ..Default::default() };
     let mut templates: Vec<(String, geometry::TriMesh, nalgebra::Point3<f64>)> = Vec::new();
     let chair = geometry::chair::Chair::generate(geometry::chair::ChairKind::Dining, 0);
