@@ -121,7 +121,7 @@ pub struct DetectParams {
 impl Default for DetectParams {
     fn default() -> Self {
         DetectParams {
-            cpd: CpdParams::default(),
+            cpd: coarse_registration(),
             refine: vec![default_refinement()],
             matching: MatchParams::default(),
             cameras: CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect(),
@@ -516,14 +516,41 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
     Ok(tied)
 }
 
+/// Outlier weight w of the coarse registration ([`coarse_registration`]).
+///
+/// Why not CPD's w = 0: an observed part the template lacks (an armrest desk
+/// chair seen with a template without armrests) must then be explained by
+/// template points, and the near-affine coarse field drags seat and backrest
+/// toward the armrests. Measured with `detect-bench` and one template per
+/// kind (dining/ladder/armchair/desk/arched/stool :0, desk:0 has no
+/// armrests): desk:100, 102-104 (armrests) fitted at 15-19 mm against the true
+/// chair and were refused at w = 0; with coarse w = 0.2 and refinement
+/// w = 0.05 all five desk chairs fit at 5-7 mm and are accepted.
+pub const COARSE_OUTLIER_W: f64 = 0.2;
+
+/// Outlier weight w of the refinement stage ([`default_refinement`]). Smaller
+/// than the coarse one: w is the fraction of observed points CPD may leave
+/// unexplained, and on a stool (about 1,100 observed points, thin legs) the
+/// refinement with w = 0.1-0.2 let the legs go and slid stool:101/102 from
+/// 12-15 mm to 16-21 mm; 0.05 keeps them (11.8/13.0 mm) and still finishes
+/// the desk chairs the coarse stage started.
+pub const REFINE_OUTLIER_W: f64 = 0.05;
+
+/// The coarse registration of every template: CPD's default
+/// ([`CpdParams::default`]) with the outlier weight [`COARSE_OUTLIER_W`].
+pub fn coarse_registration() -> CpdParams {
+    CpdParams { w: COARSE_OUTLIER_W, ..CpdParams::default() }
+}
+
 /// The default refinement stage: beta = 2 radii (about 0.7 m on a chair),
 /// lambda = 5, exact kernel, from sigma2 = 0.01 radii² (about 3.5 cm), 30
-/// iterations. Measured with `detect-bench` (docs/perception.md): beta 4
-/// changed little; beta 2 with lambda 1 or beta 1 bent the mesh locally so
-/// that most transferred grasps' opened grippers collided with the
-/// reconstruction; lambda 5 keeps it smooth enough.
+/// iterations, outlier weight [`REFINE_OUTLIER_W`]. Measured with
+/// `detect-bench` (docs/perception.md): beta 4 changed little; beta 2 with
+/// lambda 1 or beta 1 bent the mesh locally so that most transferred grasps'
+/// opened grippers collided with the reconstruction; lambda 5 keeps it
+/// smooth enough.
 pub fn default_refinement() -> CpdParams {
-    CpdParams { beta: 2.0, lambda: 5.0, max_iterations: 30, sigma2_init: Some(0.01), low_rank: None, ..CpdParams::default() }
+    CpdParams { beta: 2.0, lambda: 5.0, max_iterations: 30, sigma2_init: Some(0.01), low_rank: None, w: REFINE_OUTLIER_W, ..CpdParams::default() }
 }
 
 /// Step 1b: the refinement stages ([`DetectParams::refine`], narrower kernels)
@@ -797,6 +824,49 @@ mod tests {
         // a refused one: the tied templates are refined until one is accepted (the first
         // accepted by criterion order: template 1), and the scores move with the choice
         assert_eq!(run(0.021), (1, 1, vec![0, 1]));
+    }
+
+    #[test]
+    fn an_observed_part_the_template_lacks_does_not_drag_the_coarse_fit() {
+        // template: a desk chair without armrests; observed: the same chair plus
+        // two armrest pads (observed points no template point stands for). The
+        // true deformation is the identity, so every template point should stay put.
+        let chair = geometry::chair::Chair::generate(geometry::chair::ChairKind::Desk, 0);
+        let template = geometry::voxel::voxel_downsample(&geometry::sampling::sample_surface(&chair.mesh(), 20_000, 1), 0.05).points;
+        let mesh = chair.mesh();
+        let mut observed = geometry::sampling::sample_surface(&mesh, 4_000, 2).points;
+        // the pads at the observed cloud's own density (as a camera sees them):
+        // a square grid of the spacing that 4,000 samples have on the chair's area
+        let area: f64 = mesh.triangles.iter().map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
+            (b - a).cross(&(c - a)).norm() / 2.0
+        }).sum();
+        let spacing = (area / 4_000.0).sqrt();
+        let top = chair.parts.iter().find(|p| p.name == "seat").map(|p| p.X_WP.translation.vector.z).expect("desk chair has a seat") + 0.25;
+        for side in [-1.0, 1.0] {
+            // 0.26 m long, 0.06 m wide, top and both long sides
+            let (nx, ny, nz) = ((0.26 / spacing).ceil() as usize + 1, (0.06 / spacing).ceil() as usize + 1, 2);
+            for i in 0..nx {
+                let x = -0.13 + 0.26 * i as f64 / (nx - 1) as f64;
+                for j in 0..ny {
+                    observed.push(Point3::new(x, side * (0.28 + 0.06 * j as f64 / (ny - 1) as f64), top));
+                }
+                for k in 0..nz {
+                    for y in [0.28, 0.34] {
+                        observed.push(Point3::new(x, side * y, top - 0.025 * k as f64));
+                    }
+                }
+            }
+        }
+        let visible = vec![true; template.len()];
+        let moved = |w: f64| {
+            let r = register_visible(&template, &visible, &observed, &CpdParams { w, ..coarse_registration() }).unwrap();
+            r.warped.iter().zip(&template).map(|(a, b)| (a - b).norm()).sum::<f64>() / template.len() as f64
+        };
+        let (plain, robust) = (moved(0.0), moved(COARSE_OUTLIER_W));
+        // measured: w = 0 moves them 23 mm on average, w = 0.2 2.9 mm (2.8 mm without the pads)
+        assert!(robust < 0.5 * plain, "w = {COARSE_OUTLIER_W}: {robust} m, w = 0: {plain} m");
+        assert!(robust < 0.006, "template points moved {robust} m on average");
     }
 
     #[test]

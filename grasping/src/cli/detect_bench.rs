@@ -100,9 +100,12 @@ pub struct DetectBenchArgs {
     /// refined too; the closest to the observed surface wins (default: detect's own; 0: off).
     #[arg(long)]
     pub match_tie: Option<f64>,
-    /// Outlier weight w of every CPD stage (default: detect's own).
+    /// Outlier weight w of every CPD stage (default: detect's own, coarse 0.2 and refinement 0.05).
     #[arg(long)]
     pub w: Option<f64>,
+    /// Outlier weight w of the refinement stages only (overrides --w there).
+    #[arg(long)]
+    pub w_refine: Option<f64>,
     /// Remove the templates of a procedural chair's own kind before detecting it
     /// (the wrong-template case: what the confidence check must refuse).
     #[arg(long)]
@@ -407,6 +410,14 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
             bail!("--w {w}: must be in [0, 1)");
         }
         p.cpd.w = w;
+        for s in &mut p.refine {
+            s.w = w;
+        }
+    }
+    if let Some(w) = a.w_refine {
+        if !(0.0..1.0).contains(&w) {
+            bail!("--w-refine {w}: must be in [0, 1)");
+        }
         for s in &mut p.refine {
             s.w = w;
         }
