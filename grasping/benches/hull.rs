@@ -56,13 +56,13 @@ fn main() {
     };
     let own6 = time(&|| pairs.iter().for_each(|w| { std::hint::black_box(wrench_hull_metrics(w)); }));
     let qh6 = time(&|| pairs.iter().for_each(|w| { std::hint::black_box(wrench_hull_metrics_qhull(w)); }));
-    let own3 = time(&|| forces.iter().for_each(|t| { std::hint::black_box(hull_volume_3d(t.iter())); }));
-    let qh3 = time(&|| forces.iter().for_each(|t| { std::hint::black_box(hull_volume_3d_qhull(t.iter())); }));
+    let own3 = time(&|| forces.iter().for_each(|t| { std::hint::black_box(hull_volume_3d(t)); }));
+    let qh3 = time(&|| forces.iter().for_each(|t| { std::hint::black_box(hull_volume_3d_qhull(t)); }));
     let fallbacks6 = pairs.iter().filter(|w| convex_hull(w).is_err() && wrench_hull_metrics_qhull(w).full_dimensional).count();
-    let fallbacks3 = forces.iter().filter(|t| convex_hull(t).is_err() && hull_volume_3d_qhull(t.iter()) > 0.0).count();
+    let fallbacks3 = forces.iter().filter(|t| convex_hull(t).is_err() && hull_volume_3d_qhull(t) > 0.0).count();
     let rel = |a: f64, b: f64| if b > 0.0 { (a - b).abs() / b } else { (a - b).abs() };
     let diff6 = pairs.iter().map(|w| rel(wrench_hull_metrics(w).volume, wrench_hull_metrics_qhull(w).volume)).fold(0.0, f64::max);
-    let diff3 = forces.iter().map(|t| rel(hull_volume_3d(t.iter()), hull_volume_3d_qhull(t.iter()))).fold(0.0, f64::max);
+    let diff3 = forces.iter().map(|t| rel(hull_volume_3d(t), hull_volume_3d_qhull(t))).fold(0.0, f64::max);
     let facets: f64 = pairs.iter().map(|w| wrench_hull_metrics(w).facets as f64).sum::<f64>() / pairs.len() as f64;
     let created: f64 = pairs.iter().filter_map(|w| convex_hull(w).ok()).map(|h| h.created as f64).sum::<f64>() / pairs.len() as f64;
     println!("mean facets created per 6-D hull: {created:.0}");

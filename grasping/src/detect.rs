@@ -468,7 +468,7 @@ const YAW_TIE: f64 = 0.05;
 /// Step 1: pre-align every template ([`prealign`], best yaw), register its
 /// visible part by the coarse CPD, keep the best explanation and the templates
 /// within `match_tie` of it ([`choose_among_ties`] decides between them).
-fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<Vec<Matched>, DetectError> {
+fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<(Vec<Matched>, Vec<MatchScore>), DetectError> {
     let mut all: Vec<Matched> = Vec::with_capacity(templates.len());
     let mut scores = Vec::with_capacity(templates.len());
     for (i, t) in templates.iter().enumerate() {
@@ -510,10 +510,7 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
     let mut tied: Vec<Matched> = all.into_iter().filter(|m| scores[m.index].criterion <= best * (1.0 + p.match_tie)).collect();
     // the best first (on equal criteria, database order)
     tied.sort_by(|a, b| scores[a.index].criterion.total_cmp(&scores[b.index].criterion).then(a.index.cmp(&b.index)));
-    if let Some(first) = tied.first_mut() {
-        first.scores = scores;
-    }
-    Ok(tied)
+    Ok((tied, scores))
 }
 
 /// Outlier weight w of the coarse registration ([`coarse_registration`]).
@@ -590,13 +587,9 @@ fn refine_winner(m: &mut Matched, observed: &[Point3<f64>], p: &DetectParams, na
 /// arched one fits at 10-11 mm. Not for accepted winners: on ikea_agne the
 /// stool (13 mm) and armchair (18 mm) templates tie and their surface fit
 /// estimates differ by 0.5 mm, so the estimate cannot overrule the criterion.
-fn choose_among_ties(tied: Vec<Matched>, mut refine: impl FnMut(&mut Matched) -> Result<(), DetectError>) -> Result<Matched, DetectError> {
+fn choose_among_ties(tied: Vec<Matched>, scores: Vec<MatchScore>, mut refine: impl FnMut(&mut Matched) -> Result<(), DetectError>) -> Result<Matched, DetectError> {
     let mut best: Option<Matched> = None;
-    let mut scores = Vec::new();
     for mut m in tied {
-        if !m.scores.is_empty() {
-            scores = std::mem::take(&mut m.scores);
-        }
         if best.as_ref().is_some_and(|b| b.registration.accepted) {
             break;
         }
@@ -692,8 +685,8 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     let t0 = Instant::now();
     validate(templates, observed, p)?;
 
-    let tied = match_template(templates, observed, p)?;
-    let m = choose_among_ties(tied, |m| refine_winner(m, observed, p, &templates[m.index].name))?;
+    let (tied, scores) = match_template(templates, observed, p)?;
+    let m = choose_among_ties(tied, scores, |m| refine_winner(m, observed, p, &templates[m.index].name))?;
     let t = &templates[m.index];
     let t1 = Instant::now();
 
@@ -808,10 +801,10 @@ mod tests {
         // refinement results by template: 0 refused (21 mm), 1 accepted (12 mm), 2 accepted (8 mm)
         let refined = [0.021, 0.012, 0.008];
         let run = |first_fit: f64| {
-            let mut tied: Vec<Matched> = (0..3).map(matched).collect();
-            tied[0].scores = vec![MatchScore { template: 0, residual: 0.0, coverage: 1.0, template_fit: 0.0, criterion: 0.05, accepted: false }];
+            let tied: Vec<Matched> = (0..3).map(matched).collect();
+            let scores = vec![MatchScore { template: 0, residual: 0.0, coverage: 1.0, template_fit: 0.0, criterion: 0.05, accepted: false }];
             let mut calls = Vec::new();
-            let m = choose_among_ties(tied, |m| {
+            let m = choose_among_ties(tied, scores, |m| {
                 calls.push(m.index);
                 m.registration = report(if m.index == 0 { first_fit } else { refined[m.index] }, 0.016);
                 Ok(())

@@ -113,7 +113,7 @@ pub fn convex_hull<const D: usize>(points: &[SVector<f64, D>]) -> Result<ConvexH
     for (_, i) in rest {
         hull.insert_point(i)?;
     }
-    hull.finish()
+    Ok(hull.finish())
 }
 
 /// Step 1: D + 1 affinely independent points, greedily spanning the most volume.
@@ -491,7 +491,7 @@ impl<'a, const D: usize> Builder<'a, D> {
     }
 
     /// Step 3: the facets with their cone volumes (kept up to date on creation).
-    fn finish(self) -> Result<ConvexHull<D>, HullFailure> {
+    fn finish(self) -> ConvexHull<D> {
         let facets = self
             .alive
             .iter()
@@ -500,7 +500,7 @@ impl<'a, const D: usize> Builder<'a, D> {
                 Facet { vertices: w.vertices, normal: w.normal, offset: w.offset, cone_volume: w.cone }
             })
             .collect();
-        Ok(ConvexHull { facets, interior: self.interior, created: self.created })
+        ConvexHull { facets, interior: self.interior, created: self.created }
     }
 }
 

@@ -107,12 +107,13 @@ pub fn v1_bound_box(a: &HypothesisWrenches, b: &HypothesisWrenches, force_ball: 
 /// it by [`force_volume_box`], level 1b by [`force_hull_volume`].
 pub fn sheared_torque_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
     let r: Vec<Vector3<f64>> = sheared_torques(a, b).collect();
-    hull_volume_3d(r.iter())
+    hull_volume_3d(&r)
 }
 
 /// vol3(conv f) of the pair's 32 forces.
 pub fn force_hull_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
-    hull_volume_3d(a.forces.iter().chain(b.forces.iter()))
+    let f: Vec<Vector3<f64>> = a.forces.iter().chain(&b.forces).cloned().collect();
+    hull_volume_3d(&f)
 }
 
 /// Level-1 bound on v1 of the pair (a, b): vol3(conv f) · vol3(conv(tau - M f)).
@@ -128,9 +129,8 @@ pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
 /// Volume of the 3-D convex hull of the points (0 for a flat set), with
 /// chairlift's own hull ([`crate::analysis::convex_hull`]); qhull when round-off
 /// makes that one inconsistent.
-pub fn hull_volume_3d<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> f64 {
-    let p: Vec<Vector3<f64>> = points.clone().cloned().collect();
-    match convex_hull(&p) {
+pub fn hull_volume_3d(points: &[Vector3<f64>]) -> f64 {
+    match convex_hull(points) {
         Ok(h) => h.volume(),
         Err(HullFailure::Flat) => 0.0,
         Err(HullFailure::Inconsistent) => hull_volume_3d_qhull(points),
@@ -138,16 +138,16 @@ pub fn hull_volume_3d<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone
 }
 
 /// [`hull_volume_3d`] by qhull alone (the reference of the tests).
-pub fn hull_volume_3d_qhull<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> f64 {
-    let n = points.clone().count();
+pub fn hull_volume_3d_qhull(points: &[Vector3<f64>]) -> f64 {
+    let n = points.len();
     if n < 4 {
         return 0.0;
     }
-    let centroid: Vector3<f64> = points.clone().sum::<Vector3<f64>>() / n as f64;
+    let centroid: Vector3<f64> = points.iter().sum::<Vector3<f64>>() / n as f64;
     // qhull's stderr is captured (a temporary file per hull) only for nearly flat
     // sets, the ones it may fail on; the others cannot print anything.
     let mut scatter = nalgebra::Matrix3::zeros();
-    for p in points.clone() {
+    for p in points {
         let d = p - centroid;
         scatter += d * d.transpose();
     }
@@ -157,7 +157,7 @@ pub fn hull_volume_3d_qhull<'a>(points: impl Iterator<Item = &'a Vector3<f64>> +
         Ok(b) => b.compute(true).capture_stderr(nearly_flat),
         Err(_) => return 0.0,
     };
-    let Ok(qh) = builder.build_from_iter(points.map(|p| [p.x, p.y, p.z])) else {
+    let Ok(qh) = builder.build_from_iter(points.iter().map(|p| [p.x, p.y, p.z])) else {
         return 0.0; // flat or degenerate
     };
     let c = Point3::from(centroid);
@@ -183,8 +183,8 @@ mod tests {
     #[test]
     fn unit_cube_volume() {
         let pts: Vec<Vector3<f64>> = (0..8).map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
-        assert!((hull_volume_3d(pts.iter()) - 1.0).abs() < 1e-12);
-        assert!((hull_volume_3d_qhull(pts.iter()) - 1.0).abs() < 1e-12);
+        assert!((hull_volume_3d(&pts) - 1.0).abs() < 1e-12);
+        assert!((hull_volume_3d_qhull(&pts) - 1.0).abs() < 1e-12);
     }
 
     /// The own 3-D hull gives qhull's volume on the bounds' real inputs (a pair's
@@ -202,7 +202,7 @@ mod tests {
             let sheared: Vec<Vector3<f64>> = f.iter().zip(&t).map(|(x, y)| y - m * x).collect();
             for set in [&f, &t, &sheared] {
                 let own = convex_hull(set).expect("own hull").volume();
-                let qh = hull_volume_3d_qhull(set.iter());
+                let qh = hull_volume_3d_qhull(set);
                 assert!((own - qh).abs() <= 1e-9 * qh.max(1e-12), "own {own} vs qhull {qh}");
             }
         }
