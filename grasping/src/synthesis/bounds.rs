@@ -110,20 +110,16 @@ pub fn sheared_torque_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> 
     hull_volume_3d(&r)
 }
 
-/// vol3(conv f) of the pair's 32 forces.
-pub fn force_hull_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
-    let f: Vec<Vector3<f64>> = a.forces.iter().chain(&b.forces).cloned().collect();
-    hull_volume_3d(&f)
-}
-
-/// Level-1 bound on v1 of the pair (a, b): vol3(conv f) · vol3(conv(tau - M f)).
+/// vol3(conv f) of the pair's 32 forces: level 1b is this times
+/// [`sheared_torque_volume`].
 ///
 /// The symmetric product vol3(conv tau) · vol3(conv(f - N tau)) is not taken:
 /// measured on dining:0 (4,000 samples, exact), of the 24,781 pairs whose force-side
 /// bound reached the top of the search, the torque side pruned 164, for two more
 /// 3-D hulls on each.
-pub fn v1_bound_hulls(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
-    force_hull_volume(a, b) * sheared_torque_volume(a, b)
+pub fn force_hull_volume(a: &HypothesisWrenches, b: &HypothesisWrenches) -> f64 {
+    let f: Vec<Vector3<f64>> = a.forces.iter().chain(&b.forces).cloned().collect();
+    hull_volume_3d(&f)
 }
 
 /// Volume of the 3-D convex hull of the points (0 for a flat set), with
@@ -222,7 +218,7 @@ mod tests {
         }
     }
 
-    /// Both bounds are upper bounds of the true v1.
+    /// Every level the search uses is an upper bound of the true v1.
     #[test]
     fn bounds_dominate_the_true_volume() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -234,9 +230,12 @@ mod tests {
             let b = HypothesisWrenches::new(&random_hyp(&mut rng), &model);
             let w: Vec<_> = a.wrenches.iter().chain(b.wrenches.iter()).cloned().collect();
             let v1 = wrench_hull_metrics(&w).volume;
-            let l1 = v1_bound_hulls(&a, &b);
+            let fibre = sheared_torque_volume(&a, &b);
+            let l1a = force_volume_box(&a, &b, ball) * fibre;
+            let l1 = force_hull_volume(&a, &b) * fibre;
             let l0 = v1_bound_box(&a, &b, ball);
             assert!(v1 <= l1 * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level1 {l1}");
+            assert!(v1 <= l1a * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level1a {l1a}");
             assert!(v1 <= l0 * (1.0 + 1e-9) + 1e-15, "v1 {v1} > level0 {l0}");
             if v1 > 0.0 {
                 positive += 1;
