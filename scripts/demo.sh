@@ -61,6 +61,8 @@ lifted=$?
 set -e
 
 stage "3. the same chair in one process, with pictures"
+# Its own seed (the episode command's default, 1) draws other camera noise than
+# launch.sh's simulator (seed 0), so its numbers differ a little from step 2's.
 "$BIN/chairlift-sim" episode --chair "$CHAIR" --db "$DB" --out-dir "$OUT/episode" || true
 
 stage "done: verdict $( [ $lifted = 0 ] && echo LIFTED || echo 'NOT LIFTED' ); recording $OUT/launch/episode.mcap, pictures in $OUT/episode"
