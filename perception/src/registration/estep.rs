@@ -665,7 +665,13 @@ pub fn expectation(soa: &TemplateSoa, x: &TargetBlocks, sigma2: f64, w: f64, opt
             x.blocks.par_chunks(ESTEP_CHUNK_BLOCKS).map(|chunk| chunk.iter().fold(init(), step).0).collect();
         parts.into_iter().reduce(EStepStats::add).unwrap_or_else(|| EStepStats::zeros(m))
     } else {
-        x.blocks.iter().fold(init(), step).0
+        // The same chunks in the same order as the parallel path, so
+        // `--serial` gives the same bits.
+        x.blocks
+            .chunks(ESTEP_CHUNK_BLOCKS)
+            .map(|chunk| chunk.iter().fold(init(), step).0)
+            .reduce(EStepStats::add)
+            .unwrap_or_else(|| EStepStats::zeros(m))
     }
 }
 
@@ -732,6 +738,11 @@ mod tests {
         assert!(worst < 2e-7, "worst scaled relative error {worst}");
     }
 
+    /// Every sum of `s` as bits, to compare two E-steps exactly.
+    fn stats_bits(s: &EStepStats) -> (Vec<u64>, Vec<u64>, [u64; 3], u64) {
+        (s.p1.iter().map(|v| v.to_bits()).collect(), s.px.iter().flatten().map(|v| v.to_bits()).collect(), [s.np, s.pt1_xx, s.sum_log_den].map(f64::to_bits), s.pairs)
+    }
+
     const DENSE: EStepOptions = EStepOptions { parallel: true, truncation: None };
 
     #[test]
@@ -747,13 +758,14 @@ mod tests {
             let serial = expectation(&soa, &xb, sigma2, w, EStepOptions { parallel: false, ..DENSE });
             let slow = expectation_reference(&t, &x, sigma2, w);
             assert_eq!(fast.pairs, (t.len() * x.len()) as u64);
+            // Serial and parallel sum the same chunks in the same order.
+            assert_eq!(stats_bits(&fast), stats_bits(&serial), "sigma2 {sigma2} w {w}: serial differs");
             let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-9);
             assert!(rel(fast.np, slow.np) < 1e-5, "sigma2 {sigma2} w {w}: np {} vs {}", fast.np, slow.np);
             assert!(rel(fast.pt1_xx, slow.pt1_xx) < 1e-5);
             assert!(rel(fast.sum_log_den, slow.sum_log_den) < 1e-5);
             for m in 0..t.len() {
                 assert!((fast.p1[m] - slow.p1[m]).abs() < 1e-5 * slow.np.max(1.0));
-                assert!((fast.p1[m] - serial.p1[m]).abs() < 1e-5 * slow.np.max(1.0));
                 for d in 0..3 {
                     assert!((fast.px[m][d] - slow.px[m][d]).abs() < 1e-5 * slow.np.max(1.0));
                 }
@@ -777,12 +789,12 @@ mod tests {
         };
         for truncation in [None, Some(1e-6)] {
             let one = run(1, truncation);
+            // 5000 points fill several chunks: the serial path must still agree.
+            let serial = expectation(&soa, &xb, 0.01, 0.1, EStepOptions { parallel: false, truncation });
+            assert!(stats_bits(&one) == stats_bits(&serial), "serial, truncation {truncation:?}: np {} vs {}", serial.np, one.np);
             for threads in [2, 4, 4, 2, 4] {
                 let other = run(threads, truncation);
-                let bits = |s: &EStepStats| {
-                    (s.p1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), s.px.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>(), [s.np, s.pt1_xx, s.sum_log_den].map(f64::to_bits), s.pairs)
-                };
-                assert!(bits(&one) == bits(&other), "{threads} threads, truncation {truncation:?}: np {} vs {}", other.np, one.np);
+                assert!(stats_bits(&one) == stats_bits(&other), "{threads} threads, truncation {truncation:?}: np {} vs {}", other.np, one.np);
             }
         }
     }
