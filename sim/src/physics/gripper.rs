@@ -190,11 +190,12 @@ mod tests {
         world.set_friction(body, 1.0).unwrap();
         // same order of constraints as tests/physics_sanity.rs's squeeze rig
         let axes: Vec<_> = (0..3).map(|j| world.add_motor(g.id, j, 1000.0 * DT).unwrap()).collect();
+        if torsion > 0.0 {
+            model.set_pad_friction(&mut world, &g, &idx, mu).unwrap();
+            world.set_spinning_friction(body, 1.0).unwrap();
+        }
         for &p in &idx.pads {
-            if torsion > 0.0 {
-                model.set_pad_friction(&mut world, &g, &idx, mu).unwrap();
-                world.set_spinning_friction(body, 1.0).unwrap();
-            } else {
+            if torsion <= 0.0 {
                 world.set_friction(g.link_objects[p].unwrap(), mu).unwrap();
             }
             world.add_joint_limit(g.id, p, 0.0, model.stroke()).unwrap();
@@ -224,9 +225,16 @@ mod tests {
         let above = squeeze_slide(1.1 * f_min, mu, t);
         let margin = squeeze_slide(1.5 * f_min, mu, t);
         let untwisted = squeeze_slide(1.5 * f_min, mu, 0.0);
-        eprintln!("slide in 1 s: 0.9x {below:.4} m, 1.1x {above:.5} m, 1.5x {margin:.5} m; 1.5x without torsion {untwisted:.5} m");
+        eprintln!("slide in 1 s: 0.9x {below:.4} m, 1.1x {above:.5} m, 1.5x {margin:.2e} m; 1.5x without torsion {untwisted:.5} m");
         assert!(below > 0.1, "box held at 0.9 x the Coulomb load: slid {below} m");
         assert!(above < 1e-3, "box slid {above} m at 1.1 x the Coulomb load");
         assert!(margin < 1e-3, "box slid {margin} m at 1.5 x the Coulomb load");
+        // without the pads' torsional friction the box pivots about the contact
+        // line and creeps down even at 1.5 x the load (17 mm in 1 s measured, vs
+        // 0 with torsion): the torsion is what makes the threshold sharp
+        assert!(
+            untwisted > 5e-3 && untwisted > 100.0 * margin,
+            "without pad torsion the box slid only {untwisted} m at 1.5 x the load (with torsion {margin} m)"
+        );
     }
 }
