@@ -651,28 +651,30 @@ pub fn expectation(soa: &TemplateSoa, x: &TargetBlocks, sigma2: f64, w: f64, opt
     let k = (-0.5 / sigma2) as f32;
     let c = outlier_constant(sigma2, w, m, x.n);
     let r2 = truncation_radius2(sigma2, m, opt.truncation);
-    let init = || (EStepStats::zeros(m), Scratch::default());
-    let step = |(mut acc, mut s): (EStepStats, Scratch), b: &TargetBlock| {
-        block(soa, b, k, c, r2, &mut acc, &mut s);
-        (acc, s)
+    // One chunk of blocks into fresh sums; the scratch buffers are reused
+    // between chunks (their contents never reach the sums).
+    let chunk_stats = |s: &mut Scratch, chunk: &[TargetBlock]| {
+        let mut acc = EStepStats::zeros(m);
+        for b in chunk {
+            block(soa, b, k, c, r2, &mut acc, s);
+        }
+        acc
     };
-    if opt.parallel {
+    let sums = if opt.parallel {
         // Fixed chunks of blocks summed in chunk order: rayon's fold/reduce
         // splits where work-stealing happens to, so the float sums (and the
         // registration, the grasps, a marginal lift) changed from run to run
         // of the same seed at ~1e-9.
         let parts: Vec<EStepStats> =
-            x.blocks.par_chunks(ESTEP_CHUNK_BLOCKS).map(|chunk| chunk.iter().fold(init(), step).0).collect();
-        parts.into_iter().reduce(EStepStats::add).unwrap_or_else(|| EStepStats::zeros(m))
+            x.blocks.par_chunks(ESTEP_CHUNK_BLOCKS).map_init(Scratch::default, chunk_stats).collect();
+        parts.into_iter().reduce(EStepStats::add)
     } else {
         // The same chunks in the same order as the parallel path, so
         // `--serial` gives the same bits.
-        x.blocks
-            .chunks(ESTEP_CHUNK_BLOCKS)
-            .map(|chunk| chunk.iter().fold(init(), step).0)
-            .reduce(EStepStats::add)
-            .unwrap_or_else(|| EStepStats::zeros(m))
-    }
+        let mut s = Scratch::default();
+        x.blocks.chunks(ESTEP_CHUNK_BLOCKS).map(|chunk| chunk_stats(&mut s, chunk)).reduce(EStepStats::add)
+    };
+    sums.unwrap_or_else(|| EStepStats::zeros(m))
 }
 
 /// Reference E-step in plain f64 with `f64::exp` (log-sum-exp shifted), for tests.
