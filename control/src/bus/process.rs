@@ -423,8 +423,9 @@ impl ControlNode {
 }
 
 /// `chairlift-control run`: the node on the bus until `once` is satisfied or
-/// `max_run` has passed (SIGINT/SIGTERM end the process by their default
-/// action, as before: no summary then). Wall clock: waits for the next period
+/// `max_run` has passed, or SIGINT/SIGTERM arrives (the handler from
+/// `lcmtypes::shutdown` ends the loop, so the summary is still returned and
+/// printed). Wall clock: waits for the next period
 /// while handling messages, then ticks. Robot clock: waits for messages (20 ms
 /// at a time) and ticks after each.
 pub fn run(scene: Scene, opts: &RunOptions) -> anyhow::Result<RunSummary> {
