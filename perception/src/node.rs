@@ -260,7 +260,6 @@ impl PerceptionNode {
     }
 }
 
-
 /// The object cloud (world frame, with normals) as `point_cloud_t`.
 pub fn cloud_msg(seg: &Segmentation, utime: i64) -> lcmtypes::PointCloud {
     let points: Vec<[f32; 3]> = seg.object.points.iter().map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect();

@@ -9,10 +9,14 @@
 //! from every camera, the case that biases CPD, and keeps faces occluded by other
 //! parts (legs behind legs), which the cloud may still show from the other camera.
 //!
-//! [`above_ground_band`] is the second mask: the segmentation drops every point
-//! within its ground band (`SegmentParams::plane_threshold`, 3 cm) of the floor,
-//! so template points in that band (leg ends, a desk chair's casters) can never
-//! be observed, whichever way they face.
+//! [`above_ground_band`] is an optional second mask, off by default (detect's
+//! `ground_band` is 0) and reachable through `detect-bench --ground-band`: the
+//! segmentation drops every point within its ground band
+//! (`SegmentParams::plane_threshold`, 3 cm) of the floor, so template points in
+//! that band (leg ends, a desk chair's casters) can never be observed, whichever
+//! way they face. Measured with `--ground-band 0.03`, it did not help (mean fit
+//! +0.1 mm, fewer grasps; see the top-level README and `grasping::detect`), so
+//! the leg ends keep pulling toward the lowest observed points.
 
 use nalgebra::{Point3, Vector3};
 
