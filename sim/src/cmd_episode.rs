@@ -146,7 +146,7 @@ fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Templ
             "seconds": {"wall": ep.wall_seconds, "simulated": ep.sim_seconds},
             "lift_height": v.lift_height,
             "tilt_deg": v.tilt_deg,
-            "max_slip": v.slip.iter().flatten().copied().fold(0.0, f64::max),
+            "max_slip": v.max_slip(),
             "peak_contact_force": v.peak_contact_force,
             "verdict": v,
             "stages": ep.lines,

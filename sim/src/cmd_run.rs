@@ -337,7 +337,7 @@ fn run_episode(args: &Args, chair: &str, prefix: &str, mut lcm: Lcm, mut robot: 
         Some(StageChange { result: StageResult::Failed(r), .. }) => (false, EpisodeStatus::OUTCOME_FAILURE, r.clone()),
         _ => (false, EpisodeStatus::OUTCOME_FAILURE, "ended without a result".into()),
     };
-    let max_slip = verdict.slip.iter().flatten().copied().fold(0.0f64, f64::max);
+    let max_slip = verdict.max_slip();
     if reached_done {
         let text = format!(
             "{}: lift height {:.3} m, tilt {:.1} deg, max slip {:.1} mm, held {:.1} s, peak pad force {:.0} N",
@@ -417,7 +417,7 @@ fn status_msg(
             outcome == EpisodeStatus::OUTCOME_SUCCESS,
             v.lift_height,
             v.tilt_deg.to_radians(),
-            v.slip.iter().flatten().copied().fold(0.0f64, f64::max),
+            v.max_slip(),
             v.hold_seconds,
         ),
         None => (false, 0.0, 0.0, 0.0, 0.0),

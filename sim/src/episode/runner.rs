@@ -305,7 +305,7 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     report.lifted = v.lifted;
     report.lift_height = v.lift_height;
     report.tilt_deg = v.tilt_deg;
-    report.max_slip = v.slip.iter().flatten().copied().fold(0.0, f64::max);
+    report.max_slip = v.max_slip();
     report.peak_contact_force = v.peak_contact_force;
     report.verdict = Some(v.clone());
     art.execution = Some(exec);

@@ -66,6 +66,13 @@ pub struct Verdict {
     pub held: [bool; 2],
 }
 
+impl Verdict {
+    /// Largest slip of any pad on the chair (m; 0 when none slipped).
+    pub fn max_slip(&self) -> f64 {
+        self.slip.iter().flatten().copied().fold(0.0, f64::max)
+    }
+}
+
 fn tilt_deg(X0: &Isometry3<f64>, X: &Isometry3<f64>) -> f64 {
     // the chair's own "up" (its initial world z in the chair frame) after the motion
     let z_C = X0.rotation.inverse() * Vector3::z();
