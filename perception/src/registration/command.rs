@@ -148,6 +148,7 @@ pub fn run(args: &RegisterArgs) -> Result<()> {
             "fit": fit,
             "rank": r.stats.rank,
             "kernel_captured": r.stats.kernel_captured,
+            "kernel_iterations": r.stats.kernel_iterations,
             "setup_seconds": r.stats.setup_seconds,
             "estep_seconds": r.stats.estep_seconds,
             "pairs_share": r.stats.pairs_share,

@@ -29,7 +29,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::estep::{expectation, EStepOptions, TargetBlocks, TemplateSoa};
-use super::kernel::{gaussian_kernel, low_rank_kernel, LowRankKernel};
+use super::kernel::{gaussian_kernel, low_rank_kernel_counted, LowRankKernel};
 use super::normalize::{normalisation, Normalization, Similarity};
 
 /// Parameters of non-rigid CPD. Lengths (`beta`, `sigma2_init`) are in the
@@ -135,6 +135,8 @@ pub struct CpdStats {
     /// Rank and kept share of the kernel's trace on the low-rank path.
     pub rank: Option<usize>,
     pub kernel_captured: Option<f64>,
+    /// Subspace iterations the low-rank kernel ran ([`super::kernel::low_rank_kernel`]).
+    pub kernel_iterations: Option<usize>,
     /// Seconds before the first iteration (normalisation, kernel, eigenpairs).
     pub setup_seconds: f64,
     /// Seconds in E-steps, all iterations together.
@@ -348,7 +350,10 @@ pub fn register_nonrigid(template: &[Point3<f64>], target: &[Point3<f64>], param
     let m = y.len();
 
     let g = gaussian_kernel(&y, params.beta);
-    let lr = params.low_rank.map(|k| low_rank_kernel(&g, k, 4, params.seed));
+    let (lr, kernel_iterations) = match params.low_rank.map(|k| low_rank_kernel_counted(&g, k, 4, params.seed)) {
+        Some((k, n)) => (Some(k), Some(n)),
+        None => (None, None),
+    };
 
     let mut sigma2 = params.sigma2_init.unwrap_or_else(|| initial_sigma2(&y, &x));
     if !(sigma2 > 0.0) {
@@ -424,6 +429,7 @@ pub fn register_nonrigid(template: &[Point3<f64>], target: &[Point3<f64>], param
         negative_log_likelihood: nll,
         rank: lr.as_ref().map(|k| k.lambda.len()),
         kernel_captured: lr.as_ref().map(|k| k.captured),
+        kernel_iterations,
         setup_seconds,
         estep_seconds,
         pairs_share: pairs as f64 / (iterations.max(1) * m * x.len()) as f64,

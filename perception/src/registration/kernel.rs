@@ -55,13 +55,17 @@ fn random_block(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
 /// At most `power_iterations` subspace iterations (4 is plenty for a Gaussian
 /// kernel, whose spectrum decays fast); they stop early once the subspace is
 /// invariant to working precision, i.e. the Rayleigh-Ritz residual
-/// `||G Q - Q (Q^T G Q)||_F` is below `1e-10 ||Q^T G Q||_F` (a wide kernel,
-/// beta = 14 radii, gets there after one). `seed` fixes the random start.
+/// `||G Q - Q (Q^T G Q)||_F` is below `1e-10 ||Q^T G Q||_F`. A wide kernel
+/// gets there with none: `register` with the default beta = 14 on each of
+/// ../shared/cpd's templates reports `kernel_iterations` 0, the range finder's
+/// first product `G R` already spans the subspace. `seed` fixes the random start.
 pub fn low_rank_kernel(g: &DMatrix<f64>, rank: usize, power_iterations: usize, seed: u64) -> LowRankKernel {
     low_rank_kernel_counted(g, rank, power_iterations, seed).0
 }
 
-/// [`low_rank_kernel`] and the number of subspace iterations it ran.
+/// [`low_rank_kernel`] and the number of subspace iterations it ran (products
+/// `G Q` re-orthogonalised after the first `G R`; 0 when the first settled,
+/// at most `power_iterations`).
 pub fn low_rank_kernel_counted(
     g: &DMatrix<f64>,
     rank: usize,
