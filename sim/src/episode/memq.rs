@@ -69,17 +69,6 @@ pub struct MemqEpisode {
     pub wall_seconds: f64,
 }
 
-/// Consecutive identical reports (the robot's idle reports) dropped.
-pub fn dedup(v: Vec<JointState>) -> Vec<JointState> {
-    let mut out: Vec<JointState> = Vec::with_capacity(v.len());
-    for m in v {
-        if out.last() != Some(&m) {
-            out.push(m);
-        }
-    }
-    out
-}
-
 /// Run one episode of `chair` with the node set on one `memq://` bus, stepped
 /// round-robin until the episode monitor finishes. `prefix` keeps several runs in
 /// one process apart.
@@ -166,7 +155,12 @@ pub fn run_memq_episode(
     let verdict = robot.cell().verdict(&VerdictParams::default());
     let verdict_numbers = verdict.clone();
     let reached_done = last_change.as_ref().is_some_and(|c| c.next == Some(Stage::Done) && matches!(c.result, StageResult::Ok(_)));
-    let states = [0, 1].map(|i| dedup(std::mem::take(&mut *states[i].lock().unwrap())));
+    // consecutive identical reports (the robot's idle reports) dropped
+    let states = [0, 1].map(|i| {
+        let mut v = std::mem::take(&mut *states[i].lock().unwrap());
+        v.dedup();
+        v
+    });
     Ok(MemqEpisode {
         lines,
         reached_done,
