@@ -44,13 +44,10 @@ pub struct PhaseTimes {
 pub struct Execution {
     pub verdict: Verdict,
     pub phases: PhaseTimes,
-    pub steps: u64,
     pub wall_seconds: f64,
     /// Chair pose and TCP poses at the end (for pictures).
     pub X_WC_end: nalgebra::Isometry3<f64>,
     pub X_WT_end: [nalgebra::Isometry3<f64>; 2],
-    /// The judge's record (chair pose, pads, contact forces every 10 ms).
-    pub record: crate::physics::verdict::Record,
     /// Measured joint angles of arms a and b at the end.
     pub q_end: [crate::physics::cell::Joints; 2],
 }
@@ -124,11 +121,9 @@ pub fn execute(chair: &ChairBody, plan: &DualPlan, physics: &LiftConfig, hold_s:
     Ok(Execution {
         verdict,
         phases,
-        steps: (phases.end / physics.dt).round() as u64,
         wall_seconds: wall.elapsed().as_secs_f64(),
         X_WC_end: cell.chair_pose()?,
         X_WT_end: [cell.tcp_pose(0)?, cell.tcp_pose(1)?],
         q_end: [cell.joint_state(0)?.position, cell.joint_state(1)?.position],
-        record: cell.record().clone(),
     })
 }
