@@ -19,7 +19,7 @@ pub enum ChairSource {
 impl std::fmt::Display for ChairSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ChairSource::Procedural(s) => write!(f, "{}:{}", s.kind.name(), s.seed),
+            ChairSource::Procedural(s) => write!(f, "{s}"),
             ChairSource::Mesh(p) => write!(f, "{}", p.display()),
         }
     }
