@@ -20,18 +20,13 @@
 use control::collision::{ChairObstacle, Scene};
 use control::reach::{assess_dual, GraspStatus, ReachConfig};
 use geometry::chair::{Chair, ChairKind};
-use grasping::build::{build_template, BuildOptions, Progress, CHAIR_DENSITY};
+use grasping::build::{build_template, BuildOptions, CHAIR_DENSITY};
 use grasping::synthesis::SynthesisParams;
 use std::collections::BTreeMap;
+use tests::quiet;
 
 const CHAIR_SEED: u64 = 0;
 const BUILD_SEED: u64 = 1;
-
-fn quiet() -> Progress<'static> {
-    static S: fn(u64) = |_| {};
-    static K: fn(usize) = |_| {};
-    Progress { samples_done: &S, kept: &K }
-}
 
 fn options(cell_reach: Option<ReachConfig>) -> BuildOptions {
     BuildOptions {
