@@ -6,13 +6,11 @@ use std::path::PathBuf;
 
 use anyhow::{ensure, Context, Result};
 use clap::Args;
-use kiddo::SquaredEuclidean;
-use nalgebra::Point3;
 
 use super::cpd::{register_nonrigid, CpdParams, CpdStatus};
+use super::matching::mean_nearest_distance;
 use super::normalize::Normalization;
 use super::xyz::{read_xyz, write_xyz};
-use crate::segmentation::kdtree::{build_tree, key};
 
 #[derive(Debug, Args)]
 pub struct RegisterArgs {
@@ -101,16 +99,6 @@ pub fn params_from(args: &RegisterArgs) -> CpdParams {
     p.parallel = !args.serial;
     p.seed = args.seed;
     p
-}
-
-/// Mean distance from each point of `a` to its nearest point of `b` (k-d tree).
-pub fn mean_nearest_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
-    if b.is_empty() {
-        return f64::INFINITY;
-    }
-    let tree = build_tree(b);
-    let s: f64 = a.iter().map(|p| tree.nearest_one::<SquaredEuclidean>(&key(p)).distance.sqrt()).sum();
-    s / a.len().max(1) as f64
 }
 
 pub fn run(args: &RegisterArgs) -> Result<()> {

@@ -14,11 +14,15 @@
 //! [`MatchParams::min_coverage`] or residual above [`MatchParams::max_residual`]
 //! is refused (`accepted = false`) rather than executed.
 
+use std::num::NonZero;
+
+use kiddo::SquaredEuclidean;
 use nalgebra::Point3;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use super::cpd::{register_nonrigid, CpdError, CpdParams, CpdResult};
+use crate::segmentation::kdtree::{build_tree, key};
 
 /// What "explains the observation best" means.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -77,23 +81,47 @@ pub struct MatchScore {
     pub accepted: bool,
 }
 
-fn nearest(p: &Point3<f64>, cloud: &[Point3<f64>]) -> f64 {
-    cloud.iter().map(|q| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
+/// Distance from each point of `a` to its nearest point of `b` (k-d tree;
+/// +inf for every point when `b` is empty), in `a`'s order.
+fn nearest_distances(a: &[Point3<f64>], b: &[Point3<f64>]) -> Vec<f64> {
+    if b.is_empty() {
+        return vec![f64::INFINITY; a.len()];
+    }
+    let tree = build_tree(b);
+    a.par_iter().map(|p| tree.nearest_one::<SquaredEuclidean>(&key(p)).distance.sqrt()).collect()
 }
 
-/// Mean distance from each point to its nearest other point of the same cloud.
+/// Mean distance from each point of `a` to its nearest point of `b` (k-d tree).
+pub fn mean_nearest_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
+    if b.is_empty() {
+        return f64::INFINITY;
+    }
+    // summed in order: a parallel sum's split varies from run to run
+    nearest_distances(a, b).iter().sum::<f64>() / a.len().max(1) as f64
+}
+
+/// Mean distance from each point to its nearest other point of the same cloud
+/// (a duplicate of a point counts, at distance 0; a lone point has none and is
+/// left out of the sum).
 pub fn mean_spacing(cloud: &[Point3<f64>]) -> f64 {
+    if cloud.is_empty() {
+        return 0.0;
+    }
+    let tree = build_tree(cloud);
+    let two = NonZero::new(2).expect("2 > 0");
     let s: f64 = cloud
         .par_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            cloud.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
+        .map(|p| {
+            // The two nearest are the point itself and its nearest other (or a
+            // duplicate of it, both at 0).
+            let found = tree.nearest_n::<SquaredEuclidean>(&key(p), two);
+            found.get(1).map_or(f64::INFINITY, |n| n.distance.sqrt())
         })
         .filter(|d| d.is_finite())
         .collect::<Vec<f64>>()
         .iter()
         .sum(); // summed in order: a parallel sum's split varies from run to run
-    s / cloud.len().max(1) as f64
+    s / cloud.len() as f64
 }
 
 /// Residual, coverage and template fit of a warped template against the
@@ -103,13 +131,13 @@ pub fn mean_spacing(cloud: &[Point3<f64>]) -> f64 {
 /// threshold at least the spacing (an observed point midway between template
 /// points is that far from both even when the template sits perfectly).
 pub fn score(warped: &[Point3<f64>], observed: &[Point3<f64>], p: &MatchParams) -> (f64, f64, f64) {
-    let d: Vec<f64> = observed.par_iter().map(|q| nearest(q, warped)).collect();
+    let d = nearest_distances(observed, warped);
     let n = d.len().max(1) as f64;
     let residual = d.iter().map(|v| v.min(p.cap)).sum::<f64>() / n;
     let tau = p.tau.max(2.0 * mean_spacing(warped));
     let coverage = d.iter().filter(|&&v| v <= tau).count() as f64 / n;
     // summed in order (a parallel sum's split, and so its rounding, varies from run to run)
-    let fit = warped.par_iter().map(|w| nearest(w, observed)).collect::<Vec<f64>>().iter().sum::<f64>() / warped.len().max(1) as f64;
+    let fit = nearest_distances(warped, observed).iter().sum::<f64>() / warped.len().max(1) as f64;
     (residual, coverage, fit)
 }
 
