@@ -164,7 +164,7 @@ pub fn arm_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftConfig
         for o in mb.link_objects.iter().flatten() {
             world.set_friction(*o, cfg.mu)?;
         }
-        cfg.gripper.set_pad_friction(&mut world, &mb, &links.gripper, cfg.mu)?;
+        cfg.gripper.set_pad_friction(&mut world, &mb, &links.gripper)?;
         let mut joints = Vec::new();
         for j in 0..6 {
             world.set_joint_position(mb.id, links.joints[j], plans[g][0][j])?;

@@ -96,8 +96,8 @@ impl RobotCell {
             for o in mb.link_objects.iter().flatten() {
                 world.set_friction(*o, cfg.mu)?;
             }
-            // pads: Coulomb plus torsional friction, as in the gantry and arm lifts
-            cfg.gripper.set_pad_friction(&mut world, &mb, &links.gripper, cfg.mu)?;
+            // pads: torsional friction on top of that Coulomb mu, as in the gantry and arm lifts
+            cfg.gripper.set_pad_friction(&mut world, &mb, &links.gripper)?;
             let mut joints = Vec::with_capacity(6);
             for j in 0..6 {
                 world.set_joint_position(mb.id, links.joints[j], q0[g][j])?;

@@ -125,8 +125,9 @@ impl GripperModel {
 }
 
 impl GripperModel {
-    /// Coulomb friction `mu` and the torsional friction [`GripperModel::pad_torsion`]
-    /// on both pads of a built gripper.
+    /// The torsional friction [`GripperModel::pad_torsion`] on both pads of a
+    /// built gripper (their Coulomb friction is the caller's, set with the other
+    /// links').
     ///
     /// Why the torsion: a box squeezed by two pads (4 contact points per face,
     /// symmetric) and loaded by gravity starts to spin about the pad normal at
@@ -144,14 +145,12 @@ impl GripperModel {
         world: &mut super::bullet::World,
         mb: &super::bullet::MultiBody,
         links: &GripperLinks,
-        mu: f64,
     ) -> Result<(), super::bullet::PhysicsError> {
         for &p in &links.pads {
             let o = mb.link_objects[p].ok_or_else(|| super::bullet::PhysicsError::BadArgument {
                 call: "pad friction",
                 detail: format!("link {p} of the multibody has no collider"),
             })?;
-            world.set_friction(o, mu)?;
             world.set_spinning_friction(o, self.pad_torsion)?;
         }
         Ok(())
@@ -191,13 +190,11 @@ mod tests {
         // same order of constraints as tests/physics_sanity.rs's squeeze rig
         let axes: Vec<_> = (0..3).map(|j| world.add_motor(g.id, j, 1000.0 * DT).unwrap()).collect();
         if torsion > 0.0 {
-            model.set_pad_friction(&mut world, &g, &idx, mu).unwrap();
+            model.set_pad_friction(&mut world, &g, &idx).unwrap();
             world.set_spinning_friction(body, 1.0).unwrap();
         }
         for &p in &idx.pads {
-            if torsion <= 0.0 {
-                world.set_friction(g.link_objects[p].unwrap(), mu).unwrap();
-            }
+            world.set_friction(g.link_objects[p].unwrap(), mu).unwrap();
             world.add_joint_limit(g.id, p, 0.0, model.stroke()).unwrap();
             let m = world.add_motor(g.id, p, force * DT).unwrap();
             world.set_motor(m, 0.0, 0.0, model.closing_speed, 1.0, force * DT).unwrap();

@@ -109,7 +109,7 @@ pub fn scripted_lift(chair: &ChairBody, grasps: [Isometry3<f64>; 2], cfg: &LiftC
         for o in mb.link_objects.iter().flatten() {
             world.set_friction(*o, cfg.mu)?;
         }
-        cfg.gripper.set_pad_friction(&mut world, &mb, &links, cfg.mu)?;
+        cfg.gripper.set_pad_friction(&mut world, &mb, &links)?;
         let imp = cfg.mount_force * dt;
         let axes = [world.add_motor(mb.id, 0, imp)?, world.add_motor(mb.id, 1, imp)?, world.add_motor(mb.id, 2, imp)?];
         let f = cfg.gripper.max_force * dt;
