@@ -4,6 +4,7 @@
 //! - Files: [`TriMesh::load`] reads OBJ (tobj), STL ASCII/binary (stl_io) and PLY
 //!   ASCII/binary (ply-rs); [`TriMesh::save`] writes OBJ or PLY by extension
 //!   (atomically: temporary file, then rename).
+//! - Parts ([`TriMesh::parts`]): connected components, and the part a point lies on.
 //! - Validation ([`validate`]): every loaded mesh is checked (empty, non-finite,
 //!   index range, degenerate faces, plausible chair size in metres) and cleaned
 //!   (duplicate vertices welded, faces listed twice — with either winding —
@@ -12,11 +13,13 @@
 
 mod error;
 mod obj;
+mod parts;
 mod ply;
 mod stl;
 pub mod validate;
 
 pub use error::MeshError;
+pub use parts::Parts;
 pub use validate::{CleanReport, LoadOptions};
 
 use nalgebra::{Point3, Vector3};
