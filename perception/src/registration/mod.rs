@@ -10,6 +10,8 @@
 //!   residual and coverage as the detection's confidence.
 //! - [`normalize`]: coordinate normalisation (none / joint / separate as the
 //!   reference C++ code does).
+//! - [`parts`]: template parts the observation shows are absent (a four-legged
+//!   template on a three-legged stool).
 //! - [`visibility`]: which template points face a camera (register only those).
 //! - [`xyz`]: plain `x y z` text clouds, as other CPD programs read and write.
 
@@ -19,6 +21,7 @@ pub mod estep;
 pub mod kernel;
 pub mod matching;
 pub mod normalize;
+pub mod parts;
 pub mod visibility;
 pub mod xyz;
 
