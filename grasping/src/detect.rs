@@ -46,7 +46,8 @@ use serde::Serialize;
 use control::cell::ArmId;
 use control::collision::{ChairObstacle, Scene};
 use control::reach::{assess_dual, DualReach, ReachConfig};
-use perception::registration::matching::{score, MatchParams, MatchScore};
+use perception::registration::matching::{mean_nearest_distance, score, MatchParams, MatchScore};
+use perception::registration::parts::{judge_parts, PartJudgement, PartParams};
 use perception::registration::visibility::{above_ground_band, facing_cameras};
 use perception::registration::{register_visible, CpdError, CpdParams, CpdStatus};
 
@@ -101,6 +102,11 @@ pub struct DetectParams {
     /// accepted; the one closest to the observed surface wins
     /// ([`choose_among_ties`]); 0: the coarse best alone.
     pub match_tie: f64,
+    /// Template parts the observation shows are absent (a four-legged template
+    /// on a three-legged stool) are left out of the fit, the criterion, the warp
+    /// and the reconstruction ([`perception::registration::parts`]); `None`
+    /// keeps every part.
+    pub parts: Option<PartParams>,
     /// Neighbours of the warp F.
     pub warp_k: usize,
     pub warp_order: WarpOrder,
@@ -132,6 +138,7 @@ impl Default for DetectParams {
             yaw_candidates: 4,
             match_tie: 0.05,
             max_fit: 0.016,
+            parts: Some(PartParams::default()),
             warp_k: 30,
             warp_order: WarpOrder::Linear,
             alpha: 0.02,
@@ -190,6 +197,20 @@ pub struct RegistrationReport {
     pub accepted: bool,
     /// Refinement stages kept (each only when it lowered the matching criterion).
     pub refined: usize,
+    /// Template parts judged absent ([`DetectParams::parts`]), and their points;
+    /// residual, fits and coverage are over the other points.
+    pub absent_parts: usize,
+    pub absent_points: usize,
+    /// The matching criterion (m, smaller is better; [`MatchParams::criterion_value`]):
+    /// the residual plus the template fit over every point, the absent parts'
+    /// too. Matching compares registrations as they are, so a template does not
+    /// win by having parts removed. Measured with `detect-bench` on 30 rendered
+    /// procedural and the 5 real chairs (one template per kind): charging an
+    /// absent part's points only 2 cm each let armchair:0 without its armrests
+    /// win all five dining chairs (force-closure grasps on the true chairs
+    /// 23-29 -> 9-11); capping their charge at 5 cm, at 10 cm or not at all chose
+    /// the same template for every chair.
+    pub criterion: f64,
 }
 
 /// Transferred grasps that did not survive, by reason.
@@ -257,11 +278,23 @@ pub struct DetectResult {
     /// Ranked: reachable first, then by score.
     pub grasps: Vec<DetectedGrasp>,
     pub dropped: DropCounts,
-    /// The chosen template's cloud after registration (template order).
+    /// The chosen template's cloud after registration (template order, every point).
     pub warped_cloud: Vec<Point3<f64>>,
-    /// The reconstructed chair (template mesh warped by F).
+    /// Per template point: false when its part was judged absent.
+    pub present: Vec<bool>,
+    /// The reconstructed chair (template mesh warped by F, without the absent parts).
     pub reconstruction: geometry::TriMesh,
+    /// The contact model on the reconstruction: the template's centre of mass
+    /// carried by F, torque scale r measured on the reconstruction.
+    pub contact_model: ContactModel,
     pub seconds: DetectSeconds,
+}
+
+impl DetectResult {
+    /// The registered points of the parts judged present.
+    pub fn present_cloud(&self) -> Vec<Point3<f64>> {
+        self.warped_cloud.iter().zip(&self.present).filter(|(_, k)| **k).map(|(q, _)| *q).collect()
+    }
 }
 
 /// Step 1's outcome for the winner.
@@ -271,8 +304,35 @@ struct Matched {
     warped: Vec<Point3<f64>>,
     /// Which template points were registered (camera-facing after pre-alignment).
     visible: Vec<bool>,
+    /// The template's parts, and which of them the observation lacks.
+    parts: TemplateParts,
+    judged: PartJudgement,
     registration: RegistrationReport,
 }
+
+/// A template's parts ([`geometry::TriMesh::parts`]): per mesh triangle and per cloud point.
+#[derive(Default)]
+struct TemplateParts {
+    parts: geometry::mesh::Parts,
+    of_point: Vec<u32>,
+}
+
+fn template_parts(t: &Template) -> Result<TemplateParts, DetectError> {
+    let mesh = geometry::TriMesh::new(t.mesh.vertices.clone(), t.mesh.triangles.clone());
+    let parts = mesh.parts();
+    let of_point = mesh.part_of_points(&parts, &t.cloud.points).ok_or_else(|| DetectError::Template { name: t.name.clone(), message: "template mesh has no triangles".into() })?;
+    Ok(TemplateParts { parts, of_point })
+}
+
+/// Which parts of a registered template are present ([`DetectParams::parts`]).
+fn judge(warped: &[Point3<f64>], parts: &TemplateParts, visible: &[bool], observed: &[Point3<f64>], p: &DetectParams) -> PartJudgement {
+    match &p.parts {
+        Some(pp) => judge_parts(warped, &parts.of_point, visible, observed, &p.cameras, pp),
+        None => PartJudgement::all_present(warped.len()),
+    }
+}
+
+
 
 fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<(), DetectError> {
     if observed.is_empty() {
@@ -431,35 +491,50 @@ pub fn surfel_fit(points: &[Point3<f64>], observed: &[Point3<f64>]) -> f64 {
 }
 
 /// Registration statistics and confidence of a warped template (all points in
-/// `r.warped`, the registered ones marked in `visible`).
+/// `r.warped`, the registered ones marked in `visible`), every part present.
 fn assess(r: &perception::registration::CpdResult, visible: &[bool], observed: &[Point3<f64>], p: &DetectParams) -> RegistrationReport {
-    let (residual, coverage, fit) = score(&r.warped, observed, &p.matching);
-    let seen: Vec<Point3<f64>> = r.warped.iter().zip(visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
+    let mut rep = RegistrationReport {
+        iterations: r.stats.iterations,
+        sigma2: r.stats.sigma2,
+        sigma2_m2: r.stats.sigma2_input_units,
+        seconds: r.stats.seconds,
+        status: r.status,
+        visible_points: 0,
+        template_points: visible.len(),
+        residual: 0.0,
+        fit: 0.0,
+        fit_visible: 0.0,
+        fit_surface: 0.0,
+        coverage: 0.0,
+        confidence: 0.0,
+        accepted: false,
+        refined: 0,
+        absent_parts: 0,
+        absent_points: 0,
+        criterion: 0.0,
+    };
+    assess_fit(&mut rep, &r.warped, visible, &PartJudgement::all_present(visible.len()), observed, p);
+    rep
+}
+
+/// The fit, confidence and criterion fields of `rep` for the warped template
+/// points of the parts `judged` present (the registered ones marked in `visible`).
+fn assess_fit(rep: &mut RegistrationReport, warped: &[Point3<f64>], visible: &[bool], judged: &PartJudgement, observed: &[Point3<f64>], p: &DetectParams) {
+    let kept: Vec<Point3<f64>> = warped.iter().zip(&judged.present).filter(|(_, k)| **k).map(|(q, _)| *q).collect();
+    let (residual, coverage, fit) = score(&kept, observed, &p.matching);
+    let seen: Vec<Point3<f64>> = warped.iter().zip(visible.iter().zip(&judged.present)).filter(|(_, (v, k))| **v && **k).map(|(q, _)| *q).collect();
     let (_, _, fit_visible) = score(&seen, observed, &p.matching);
     let fit_surface = surfel_fit(&seen, observed);
     // The gate (docs/perception.md, "Confidence"): the estimated surface fit
     // within `max_fit`, and a coverage floor. The residual is reported but not
     // gated: at a few hundred template points it is the template's own spacing
     // (17-37 mm on fits that lie 5-15 mm from the true surface).
-    let accepted = coverage >= p.matching.min_coverage && fit_surface <= p.max_fit;
-    let confidence = (coverage * (p.max_fit / fit_surface.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
-    RegistrationReport {
-        iterations: r.stats.iterations,
-        sigma2: r.stats.sigma2,
-        sigma2_m2: r.stats.sigma2_input_units,
-        seconds: r.stats.seconds,
-        status: r.status,
-        visible_points: seen.len(),
-        template_points: visible.len(),
-        residual,
-        fit,
-        fit_visible,
-        fit_surface,
-        coverage,
-        confidence,
-        accepted,
-        refined: 0,
-    }
+    rep.accepted = coverage >= p.matching.min_coverage && fit_surface <= p.max_fit;
+    rep.confidence = (coverage * (p.max_fit / fit_surface.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
+    let whole = if judged.absent_points == 0 { fit } else { mean_nearest_distance(warped, observed) };
+    rep.criterion = p.matching.criterion_value(residual, whole);
+    (rep.visible_points, rep.residual, rep.fit, rep.fit_visible, rep.fit_surface, rep.coverage) = (seen.len(), residual, fit, fit_visible, fit_surface, coverage);
+    (rep.absent_parts, rep.absent_points) = (judged.absent_parts.len(), judged.absent_points);
 }
 
 /// Relative criterion margin within which yaw candidates count as tied.
@@ -501,10 +576,9 @@ fn match_template(templates: &[Template], observed: &[Point3<f64>], p: &DetectPa
         let (_, moved, visible) = cands.swap_remove(k);
         let r = register_visible(&moved, &visible, observed, &p.cpd).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
         let rep = assess(&r, &visible, observed, p);
-        let (residual, coverage, fit, accepted) = (rep.residual, rep.coverage, rep.fit, rep.accepted);
-        let criterion = p.matching.criterion_value(residual, fit);
-        scores.push(MatchScore { template: i, residual, coverage, template_fit: fit, criterion, accepted });
-        all.push(Matched { index: i, scores: Vec::new(), registration: rep, warped: r.warped, visible });
+        scores.push(MatchScore { template: i, residual: rep.residual, coverage: rep.coverage, template_fit: rep.fit, criterion: rep.criterion, accepted: rep.accepted });
+        let judged = PartJudgement::all_present(r.warped.len());
+        all.push(Matched { index: i, scores: Vec::new(), registration: rep, warped: r.warped, visible, parts: TemplateParts::default(), judged });
     }
     let best = scores.iter().map(|s| s.criterion).fold(f64::INFINITY, f64::min);
     let mut tied: Vec<Matched> = all.into_iter().filter(|m| scores[m.index].criterion <= best * (1.0 + p.match_tie)).collect();
@@ -557,20 +631,33 @@ pub fn default_refinement() -> CpdParams {
 /// Only the winner: a flexible kernel bends any template onto any chair, so
 /// matching compares the coarse (nearly affine) fits, where shape still shows.
 /// Iterations and seconds add up; the report is re-assessed on the result.
-fn refine_winner(m: &mut Matched, observed: &[Point3<f64>], p: &DetectParams, name: &str) -> Result<(), DetectError> {
+/// Then, on the final registration, the template parts the observation shows
+/// are absent are judged ([`DetectParams::parts`]) and the fit is re-assessed
+/// without them. Only then: the coarse, nearly affine fit leaves parts
+/// misplaced that the refinement brings home (desk:104's backrest spine, 72 mm
+/// off after the coarse stage, 5.5 mm from the true chair after refining;
+/// judged after the coarse stage and left out of the refinement, it made the
+/// fit 14.8 mm and the detection was refused).
+fn refine_winner(m: &mut Matched, t: &Template, observed: &[Point3<f64>], p: &DetectParams) -> Result<(), DetectError> {
     for stage in &p.refine {
-        let r = register_visible(&m.warped, &m.visible, observed, stage).map_err(|source| DetectError::Registration { name: name.to_string(), source })?;
+        let r = register_visible(&m.warped, &m.visible, observed, stage).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
         let mut rep = assess(&r, &m.visible, observed, p);
         rep.iterations += m.registration.iterations;
         rep.seconds += m.registration.seconds;
-        let before = p.matching.criterion_value(m.registration.residual, m.registration.fit);
-        if p.matching.criterion_value(rep.residual, rep.fit) < before {
+        if rep.criterion < m.registration.criterion {
             rep.refined = m.registration.refined + 1;
             m.registration = rep;
             m.warped = r.warped;
         } else {
             m.registration.iterations = rep.iterations;
             m.registration.seconds = rep.seconds;
+        }
+    }
+    if p.parts.is_some() {
+        m.parts = template_parts(t)?;
+        m.judged = judge(&m.warped, &m.parts, &m.visible, observed, p);
+        if m.judged.absent_points > 0 {
+            assess_fit(&mut m.registration, &m.warped, &m.visible, &m.judged, observed, p);
         }
     }
     Ok(())
@@ -686,13 +773,17 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     validate(templates, observed, p)?;
 
     let (tied, scores) = match_template(templates, observed, p)?;
-    let m = choose_among_ties(tied, scores, |m| refine_winner(m, observed, p, &templates[m.index].name))?;
+    let m = choose_among_ties(tied, scores, |m| refine_winner(m, &templates[m.index], observed, p))?;
     let t = &templates[m.index];
     let t1 = Instant::now();
 
     let bad = |message: String| DetectError::Template { name: t.name.clone(), message };
-    let warp = Warp::new(&t.cloud.points, &m.warped, p.warp_k, p.warp_order).map_err(|e| bad(e.to_string()))?;
-    let recon = geometry::TriMesh { vertices: warp_mesh(&t.mesh.vertices, &warp), triangles: t.mesh.triangles.clone() };
+    // F from the present parts' points only: an absent leg's displacement is
+    // wherever CPD left it, and must not bend the seat corner above it
+    let (from, to): (Vec<Point3<f64>>, Vec<Point3<f64>>) = t.cloud.points.iter().zip(&m.warped).zip(&m.judged.present).filter(|(_, k)| **k).map(|((a, b), _)| (*a, *b)).unzip();
+    let warp = Warp::new(&from, &to, p.warp_k, p.warp_order).map_err(|e| bad(e.to_string()))?;
+    let warped_mesh = geometry::TriMesh::new(warp_mesh(&t.mesh.vertices, &warp), t.mesh.triangles.clone());
+    let recon = if m.judged.absent_parts.is_empty() { warped_mesh } else { warped_mesh.without_parts(&m.parts.parts, &m.judged.absent_parts) };
     let collider = ChairCollider::new(&recon).map_err(|e| bad(format!("reconstruction: {e}")))?;
     let com = warp.apply(&t.contact_model.com);
     let r = recon.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
@@ -728,7 +819,9 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
         grasps,
         dropped,
         warped_cloud: m.warped,
+        present: m.judged.present,
         reconstruction: recon,
+        contact_model: model,
         seconds: DetectSeconds { matching: s(t0, t1), transfer: s(t1, t2), reachability: s(t2, t3), total: s(t0, t3) },
     })
 }
@@ -796,8 +889,9 @@ mod tests {
         let report = |fit_surface: f64, max_fit: f64| RegistrationReport {
             iterations: 1, sigma2: 0.0, sigma2_m2: 0.0, seconds: 0.0, status: CpdStatus::Converged, visible_points: 1, template_points: 1,
             residual: 0.0, fit: 0.0, fit_visible: 0.0, fit_surface, coverage: 1.0, confidence: 1.0, accepted: fit_surface <= max_fit, refined: 0,
+            absent_parts: 0, absent_points: 0, criterion: 0.0,
         };
-        let matched = |index: usize| Matched { index, scores: Vec::new(), warped: Vec::new(), visible: Vec::new(), registration: report(0.0, 0.016) };
+        let matched = |index: usize| Matched { index, scores: Vec::new(), warped: Vec::new(), visible: Vec::new(), parts: TemplateParts::default(), judged: PartJudgement::default(), registration: report(0.0, 0.016) };
         // refinement results by template: 0 refused (21 mm), 1 accepted (12 mm), 2 accepted (8 mm)
         let refined = [0.021, 0.012, 0.008];
         let run = |first_fit: f64| {

@@ -39,7 +39,6 @@ use crate::analysis::{analyse_grasp, ContactModel};
 use crate::database::Template;
 use crate::detect::{detect, DetectParams, DetectResult, DetectedGrasp};
 use crate::synthesis::ArmGrasp;
-use crate::transfer::Warp;
 
 /// Process name in heartbeats.
 pub const PROCESS_NAME: &str = "chairlift-grasping";
@@ -186,7 +185,7 @@ impl GraspingNode {
             Ok(r) => match refusal(&r) {
                 Some(reason) => Err(reason),
                 None => {
-                    let rms = registration_rms(observed, &r.warped_cloud);
+                    let rms = registration_rms(observed, &r.present_cloud());
                     grasp_set_msg(&r, &self.templates[r.template_index], &self.config.params, rms, utime)
                         .map(|set| (set, r.seconds))
                         .map_err(|e| format!("detect: {e}"))
@@ -277,16 +276,6 @@ pub fn registration_rms(observed: &[Point3<f64>], warped: &[Point3<f64>]) -> f64
     (sum / observed.len() as f64).sqrt()
 }
 
-/// The contact model the detection used on the reconstruction: the template's
-/// centre of mass carried by the warp F, torque scale r measured on the
-/// reconstruction (as [`crate::detect::detect`] defines it).
-fn reconstruction_model(r: &DetectResult, t: &Template, p: &DetectParams) -> Result<ContactModel, String> {
-    let warp = Warp::new(&t.cloud.points, &r.warped_cloud, p.warp_k, p.warp_order).map_err(|e| e.to_string())?;
-    let com = warp.apply(&t.contact_model.com);
-    let radius = r.reconstruction.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
-    Ok(ContactModel { mu: t.contact_model.mu, com, r: radius })
-}
-
 /// `DetectResult` → `dual_grasp_set_t`: every ranked grasp in order (best first),
 /// the template's name and the registration RMS (m). Per dual grasp: q, v1,
 /// epsilon (pair metrics on the reconstruction), q_reach and reachable; per arm:
@@ -300,7 +289,7 @@ fn reconstruction_model(r: &DetectResult, t: &Template, p: &DetectParams) -> Res
 /// volume). The per-arm `quality` is that arm's term of Q_reach,
 /// w_pos (1 - |p - b| / r) + w_ang (1 - angle_xy / phi), 0 without reachability.
 pub fn grasp_set_msg(r: &DetectResult, template: &Template, p: &DetectParams, registration_rms: f64, utime: i64) -> Result<lcmtypes::DualGraspSet, String> {
-    let model = reconstruction_model(r, template, p)?;
+    let model = &r.contact_model;
     let opening = template.gripper.max_opening;
     let grasps: Vec<lcmtypes::DualGrasp> = r
         .grasps
@@ -315,7 +304,7 @@ pub fn grasp_set_msg(r: &DetectResult, template: &Template, p: &DetectParams, re
                     }
                     _ => 0.0,
                 };
-                grasp_msg(&g.grasp.arms[i], arms[i].map(|a| a.name()).unwrap_or(""), opening, &model, quality, utime)
+                grasp_msg(&g.grasp.arms[i], arms[i].map(|a| a.name()).unwrap_or(""), opening, model, quality, utime)
             };
             lcmtypes::DualGrasp {
                 utime,

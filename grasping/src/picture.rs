@@ -30,6 +30,19 @@ fn fill_rect(img: &mut RgbImage, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3])
     }
 }
 
+/// A detection drawn like a template ([`render_template_png`]): the
+/// reconstruction (the template mesh warped onto the observed chair, without
+/// its absent parts) with `grasps`, under `name`.
+pub fn render_detection_png(template: &Template, r: &crate::detect::DetectResult, name: String, grasps: Vec<crate::synthesis::DualGrasp>, best: usize, path: &Path) -> Result<(), String> {
+    let shown = Template {
+        name,
+        mesh: crate::database::StoredMesh { vertices: r.reconstruction.vertices.clone(), triangles: r.reconstruction.triangles.clone() },
+        grasps,
+        ..template.clone()
+    };
+    render_template_png(&shown, best, path)
+}
+
 /// Draw the picture of a template; `best` grasps are drawn (all if fewer).
 pub fn render_template_png(template: &Template, best: usize, path: &Path) -> Result<(), String> {
     let chair = geometry::TriMesh { vertices: template.mesh.vertices.clone(), triangles: template.mesh.triangles.clone() };

@@ -83,13 +83,11 @@ fn write_pictures(dir: &Path, chair: &WorldChair, templates: &[grasping::databas
         .save(dir.join("scene.png"))
         .with_context(|| format!("writing {}", dir.join("scene.png").display()))?;
     if let Some(r) = &a.detect {
-        let mut shown = templates[r.template_index].clone();
-        shown.name = format!("{} registered onto {}", shown.name, chair.name);
-        shown.mesh = grasping::database::StoredMesh { vertices: r.reconstruction.vertices.clone(), triangles: r.reconstruction.triangles.clone() };
-        shown.cloud.points = r.warped_cloud.clone();
+        let t = &templates[r.template_index];
         // the chosen grasp first, then the rest of the ranking
-        shown.grasps = a.chosen.iter().map(|g| g.grasp.clone()).chain(r.grasps.iter().map(|g| g.grasp.clone())).collect();
-        grasping::picture::render_template_png(&shown, if a.chosen.is_some() { 1 } else { 3 }, &dir.join("detect.png")).map_err(anyhow::Error::msg)?;
+        let grasps = a.chosen.iter().map(|g| g.grasp.clone()).chain(r.grasps.iter().map(|g| g.grasp.clone())).collect();
+        let name = format!("{} registered onto {}", t.name, chair.name);
+        grasping::picture::render_detection_png(t, r, name, grasps, if a.chosen.is_some() { 1 } else { 3 }, &dir.join("detect.png")).map_err(anyhow::Error::msg)?;
     }
     if let Some(exec) = &a.execution {
         sim::episode::picture::write_lift_png(&chair.mesh, &chair.body, exec, &dir.join("lift.png")).map_err(anyhow::Error::msg)?;

@@ -69,16 +69,6 @@ pub fn result_json(r: &DetectResult) -> Value {
     })
 }
 
-/// The reconstruction and the ranked grasps, drawn as a template is by show-db.
-fn draw(t: &crate::database::Template, r: &DetectResult, n: usize, png: &std::path::Path) -> anyhow::Result<()> {
-    let mut shown = t.clone();
-    shown.name = format!("{} warped onto the observed cloud", t.name);
-    shown.mesh = crate::database::StoredMesh { vertices: r.reconstruction.vertices.clone(), triangles: r.reconstruction.triangles.clone() };
-    shown.cloud.points = r.warped_cloud.clone();
-    shown.grasps = r.grasps.iter().map(|g| g.grasp.clone()).collect();
-    crate::picture::render_template_png(&shown, n, png).map_err(anyhow::Error::msg)
-}
-
 pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
     let templates = crate::database::load(&a.db).context("--db")?;
     let cloud = geometry::cloud_io::read_ply(&a.cloud).with_context(|| format!("--cloud {}", a.cloud.display()))?;
@@ -89,7 +79,9 @@ pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
     }
     let r = detect(&templates, &cloud.points, &p).with_context(|| format!("detect on {}", a.cloud.display()))?;
     if let Some(png) = &a.png {
-        draw(&templates[r.template_index], &r, a.png_grasps, png)?;
+        let t = &templates[r.template_index];
+        let grasps = r.grasps.iter().map(|g| g.grasp.clone()).collect();
+        crate::picture::render_detection_png(t, &r, format!("{} warped onto the observed cloud", t.name), grasps, a.png_grasps, png).map_err(anyhow::Error::msg)?;
     }
     let mut out = std::io::stdout().lock();
     let written = (|| -> std::io::Result<()> {

@@ -110,6 +110,10 @@ pub struct DetectBenchArgs {
     /// (the wrong-template case: what the confidence check must refuse).
     #[arg(long)]
     pub leave_own_kind_out: bool,
+    /// Keep every template part, also those the observation shows are absent
+    /// (default: they are left out of the fit and the reconstruction).
+    #[arg(long)]
+    pub keep_absent_parts: bool,
     /// Machine-readable result on stdout: keys `rows`, `summary`.
     #[arg(long)]
     pub json: bool,
@@ -120,8 +124,11 @@ pub struct DetectBenchArgs {
 pub struct BenchRow {
     pub chair: String,
     pub template: String,
-    /// Mean distance of the warped template cloud to the chair's true surface (m).
+    /// Mean distance of the warped template cloud (its parts judged present) to the chair's true surface (m).
     pub fit_true: f64,
+    /// Template parts judged absent, and their share of the template's points.
+    pub absent_parts: usize,
+    pub absent_share: f64,
     /// Mean distance warped template -> observed cloud (m) (the detection's own `fit`).
     pub fit_observed: f64,
     /// Mean distance of the true surface (area samples) to the reconstruction (m).
@@ -331,7 +338,9 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
     Ok(BenchRow {
         chair: name.to_string(),
         template: r.template.clone(),
-        fit_true: mean_distance_to_surface(&r.warped_cloud, &parry),
+        fit_true: mean_distance_to_surface(&r.present_cloud(), &parry),
+        absent_parts: g.absent_parts,
+        absent_share: g.absent_points as f64 / g.template_points.max(1) as f64,
         fit_observed: g.fit,
         fit_visible: g.fit_visible,
         fit_surface: g.fit_surface,
@@ -379,6 +388,7 @@ fn summary(rows: &[BenchRow]) -> serde_json::Value {
     json!({
         "chairs": rows.len(),
         "accepted": rows.iter().filter(|r| r.accepted).count(),
+        "with_absent_parts": rows.iter().filter(|r| r.absent_parts > 0).count(),
         "fit_true_mean": rows.iter().map(|r| r.fit_true).sum::<f64>() / n,
         "fit_true_max": max_fit,
         "within_15mm": rows.iter().filter(|r| r.fit_true <= 0.015).count(),
@@ -444,6 +454,9 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         p.yaw_candidates = y.max(1);
     }
     p.cpd.seed = a.seed;
+    if a.keep_absent_parts {
+        p.parts = None;
+    }
     if !a.reach {
         p.reach = None;
     }
@@ -468,13 +481,13 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         if a.json {
             writeln!(out, "{}", json!({ "rows": rows, "summary": summary(&rows) }))?;
         } else {
-            writeln!(out, "| chair | cloud | template | fit vs true mm | fit estimate mm | coverage | confidence | accepted | grasps transferred (FC on reconstruction) | of those FC on true chair | s |")?;
-            writeln!(out, "|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|")?;
+            writeln!(out, "| chair | cloud | template | parts absent (points) | fit vs true mm | fit estimate mm | coverage | confidence | accepted | grasps transferred (FC on reconstruction) | of those FC on true chair | s |")?;
+            writeln!(out, "|---|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|")?;
             for r in &rows {
                 writeln!(
                     out,
-                    "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
-                    r.chair, r.observation, r.template, r.fit_true * 1e3, r.fit_surface * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
+                    "| {} | {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
+                    r.chair, r.observation, r.template, absent(r), r.fit_true * 1e3, r.fit_surface * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
                     r.transferred, r.template_grasps, r.force_closure_true, r.seconds
                 )?;
             }
@@ -486,6 +499,11 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => other.context("writing to stdout"),
     }
+}
+
+/// The table's absent-parts cell: `0`, or `1 (15 %)`.
+fn absent(r: &BenchRow) -> String {
+    if r.absent_parts == 0 { "0".into() } else { format!("{} ({:.0} %)", r.absent_parts, r.absent_share * 100.0) }
 }
 
 #[cfg(test)]
@@ -568,17 +586,44 @@ mod tests {
         let p = DetectParams { reach: None, ..Default::default() };
         let parry = truth.to_parry();
         let r = detect(&templates, &view, &p).unwrap();
-        let fit = mean_distance_to_surface(&r.warped_cloud, &parry);
+        let fit = mean_distance_to_surface(&r.present_cloud(), &parry);
         eprintln!("with base: {} fit {fit:.4} m, {:?}", r.template, r.registration);
         assert_eq!(r.template, "desk:0");
         assert!(r.registration.accepted && fit <= 0.015, "fit {fit} m, {:?}", r.registration);
-        // the seat and back alone (the base lost as another cluster): no template
-        // fits within the bound, and the confidence check says so
+        // the seat and back alone (the base lost as another cluster): the template's
+        // base cannot be placed, and the confidence check refuses the fit (the
+        // base legs judged absent leave the rest 13 mm from the true chair, but the
+        // registered points still lie 37 mm from the observed surface on average)
         let seat: Vec<Point3<f64>> = view.iter().filter(|p| p.z > 0.3).copied().collect();
         let r = detect(&templates, &seat, &p).unwrap();
-        let fit = mean_distance_to_surface(&r.warped_cloud, &parry);
-        eprintln!("without base: {} fit {fit:.4} m, {:?}", r.template, r.registration);
-        assert!(fit > 0.015 && !r.registration.accepted, "fit {fit} m, {:?}", r.registration);
+        eprintln!("without base: {} {:?}", r.template, r.registration);
+        assert!(r.registration.fit_surface > 2.0 * p.max_fit && !r.registration.accepted, "{:?}", r.registration);
+    }
+
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "heavy (a template build, two detections): run with cargo test --release")]
+    fn a_four_legged_template_fits_a_three_legged_stool_without_its_extra_leg() {
+        // stool:0 stands on four legs, stool:103 on three (with stretchers)
+        let templates = vec![small_template(ChairKind::Stool, 0)];
+        let truth = geometry::chair::Chair::generate(ChairKind::Stool, 103).mesh();
+        let cams: Vec<Point3<f64>> = CAMERAS.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
+        let view = simulated_view(&truth, &cams, 60_000, 0.02, 0).points;
+        let parry = truth.to_parry();
+        let p = DetectParams { reach: None, ..Default::default() };
+        let r = detect(&templates, &view, &p).unwrap();
+        let fit = mean_distance_to_surface(&r.present_cloud(), &parry);
+        eprintln!("parts judged: fit {fit:.4} m, {:?}", r.registration);
+        // one leg judged absent: the reconstruction is the seat on three legs
+        assert_eq!(r.registration.absent_parts, 1);
+        assert_eq!(r.reconstruction.parts().count, 4);
+        assert!(r.registration.accepted && fit <= 0.012, "fit {fit} m");
+        assert!(!r.grasps.is_empty());
+        // every part kept: the fourth leg hangs in the air and the fit is refused
+        let whole = detect(&templates, &view, &DetectParams { parts: None, ..p }).unwrap();
+        let fit_whole = mean_distance_to_surface(&whole.present_cloud(), &parry);
+        eprintln!("every part: fit {fit_whole:.4} m, {:?}", whole.registration);
+        assert_eq!(whole.reconstruction.parts().count, 5);
+        assert!(!whole.registration.accepted && fit_whole > 0.015, "fit {fit_whole} m");
     }
 
     #[test]
