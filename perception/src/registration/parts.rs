@@ -17,7 +17,13 @@
 //! legs 0 %) and the line of sight from some camera to it passes no observed
 //! point either: that camera would have seen whatever stood there, and saw
 //! nothing. A part is absent when at least [`PartParams::min_seen_through`] of
-//! its registered points are seen through. The line-of-sight half matters:
+//! its registered points are seen through and they lie, on average, more than
+//! [`PartParams::min_gap`] from the observed cloud. The gap tells an absent
+//! part from a misplaced one: the dining template's legs on ikea_bernhard (a
+//! cantilever chair on thin tubes, rendered with seeds 0-2) were seen through,
+//! 24-30 mm from the observed tubes; removing them halved the grasps that
+//! transferred, and the lift failed. The stools' extra legs lie 0.11-0.23 m off.
+//! The line-of-sight half matters:
 //! a desk chair's seat mechanism faces the cameras but lies under the seat, so
 //! nothing of it is observed (support 0 %), and it is there; the rays to it
 //! pass through the observed seat.
@@ -41,8 +47,10 @@ pub struct PartParams {
     /// A registered point is supported when an observed point lies within this
     /// (m), and a line of sight is blocked by an observed point within this of it.
     pub support_distance: f64,
-    /// A part is absent when at least this share of its registered points is seen through.
+    /// A part is absent when at least this share of its registered points is seen through...
     pub min_seen_through: f64,
+    /// ... and its registered points lie farther than this from the observed cloud on average (m).
+    pub min_gap: f64,
     /// Parts with fewer registered points than this are kept without judging.
     pub min_points: usize,
     /// Largest share of the template's points that may be removed; above it nothing is.
@@ -51,7 +59,7 @@ pub struct PartParams {
 
 impl Default for PartParams {
     fn default() -> Self {
-        PartParams { support_distance: 0.02, min_seen_through: 0.5, min_points: 5, max_absent_share: 0.25 }
+        PartParams { support_distance: 0.02, min_seen_through: 0.5, min_gap: 0.05, min_points: 5, max_absent_share: 0.25 }
     }
 }
 
@@ -109,19 +117,22 @@ pub fn judge_parts(warped: &[Point3<f64>], part: &[u32], registered: &[bool], ob
     let tree = build_tree(observed);
     let r = p.support_distance;
     let parts = part.iter().map(|k| *k as usize + 1).max().unwrap_or(0);
-    let unsupported: Vec<bool> = (0..n).map(|i| registered[i] && tree.nearest_one::<SquaredEuclidean>(&key(&warped[i])).distance > r * r).collect();
-    // per part: all points, registered ones, unsupported ones
+    let gap: Vec<f64> = (0..n).map(|i| if registered[i] { tree.nearest_one::<SquaredEuclidean>(&key(&warped[i])).distance.sqrt() } else { 0.0 }).collect();
+    let unsupported: Vec<bool> = (0..n).map(|i| registered[i] && gap[i] > r).collect();
+    // per part: all points, registered ones, unsupported ones; summed gap
     let mut count = vec![[0usize; 3]; parts];
+    let mut gap_sum = vec![0.0; parts];
     for i in 0..n {
         let c = &mut count[part[i] as usize];
         c[0] += 1;
         c[1] += registered[i] as usize;
         c[2] += unsupported[i] as usize;
+        gap_sum[part[i] as usize] += gap[i];
     }
     let enough = |k: usize, of: usize| count[k][1] >= p.min_points.max(1) && of as f64 >= p.min_seen_through * count[k][1] as f64;
     // the lines of sight only for the parts that can still be absent
     let absent_parts: Vec<u32> = (0..parts)
-        .filter(|&k| enough(k, count[k][2]))
+        .filter(|&k| enough(k, count[k][2]) && gap_sum[k] > p.min_gap * count[k][1] as f64)
         .filter(|&k| {
             let through = (0..n).filter(|&i| part[i] as usize == k && unsupported[i] && cameras.iter().any(|c| line_of_sight_is_free(&tree, c, &warped[i], r))).count();
             enough(k, through)
@@ -173,8 +184,13 @@ mod tests {
         assert_eq!(j.absent_parts, vec![4]);
         assert_eq!(j.absent_points, 10);
         assert_eq!(j.present, part.iter().map(|k| *k != 4).collect::<Vec<_>>());
-        // the same template on a four-legged observation keeps everything
+        // a leg 3 cm beside its observed place is misplaced, not absent: kept
+        let off: Vec<Point3<f64>> = template.iter().zip(&part).map(|(q, k)| if *k == 4 { q + nalgebra::Vector3::new(0.03, 0.0, 0.0) } else { *q }).collect();
         let (four, _) = stool(&[0, 1, 2, 3]);
+        assert_eq!(judge_parts(&off, &part, &all, &four, &cameras(), &PartParams::default()), PartJudgement::all_present(template.len()));
+        let no_gap = PartParams { min_gap: 0.0, ..PartParams::default() };
+        assert_eq!(judge_parts(&off, &part, &all, &four, &cameras(), &no_gap).absent_parts, vec![4]);
+        // the same template on a four-legged observation keeps everything
         assert_eq!(judge_parts(&template, &part, &all, &four, &cameras(), &PartParams::default()), PartJudgement::all_present(template.len()));
         // without cameras there is no line of sight to judge by
         assert_eq!(judge_parts(&template, &part, &all, &observed, &[], &PartParams::default()), PartJudgement::all_present(template.len()));
