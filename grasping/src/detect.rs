@@ -46,7 +46,7 @@ use serde::Serialize;
 use control::cell::ArmId;
 use control::collision::{ChairObstacle, Scene};
 use control::reach::{assess_dual, DualReach, ReachConfig};
-use perception::registration::matching::{mean_nearest_distance, score, MatchParams, MatchScore};
+use perception::registration::matching::{score, MatchParams, MatchScore};
 use perception::registration::parts::{judge_parts, PartJudgement, PartParams};
 use perception::registration::visibility::{above_ground_band, facing_cameras};
 use perception::registration::{register_visible, CpdError, CpdParams, CpdStatus};
@@ -102,10 +102,10 @@ pub struct DetectParams {
     /// accepted; the one closest to the observed surface wins
     /// ([`choose_among_ties`]); 0: the coarse best alone.
     pub match_tie: f64,
-    /// Template parts the observation shows are absent (a four-legged template
-    /// on a three-legged stool) are left out of the fit, the criterion, the warp
-    /// and the reconstruction ([`perception::registration::parts`]); `None`
-    /// keeps every part.
+    /// Parts of the chosen template the observation shows are absent (a
+    /// four-legged template on a three-legged stool) are left out of the fit,
+    /// the warp and the reconstruction ([`perception::registration::parts`],
+    /// [`refine_winner`]); `None` keeps every part.
     pub parts: Option<PartParams>,
     /// Neighbours of the warp F.
     pub warp_k: usize,
@@ -201,15 +201,8 @@ pub struct RegistrationReport {
     /// residual, fits and coverage are over the other points.
     pub absent_parts: usize,
     pub absent_points: usize,
-    /// The matching criterion (m, smaller is better; [`MatchParams::criterion_value`]):
-    /// the residual plus the template fit over every point, the absent parts'
-    /// too. Matching compares registrations as they are, so a template does not
-    /// win by having parts removed. Measured with `detect-bench` on 30 rendered
-    /// procedural and the 5 real chairs (one template per kind): charging an
-    /// absent part's points only 2 cm each let armchair:0 without its armrests
-    /// win all five dining chairs (force-closure grasps on the true chairs
-    /// 23-29 -> 9-11); capping their charge at 5 cm, at 10 cm or not at all chose
-    /// the same template for every chair.
+    /// The matching criterion of this registration (m, smaller is better;
+    /// [`MatchParams::criterion_value`] of `residual` and `fit`).
     pub criterion: f64,
 }
 
@@ -331,8 +324,6 @@ fn judge(warped: &[Point3<f64>], parts: &TemplateParts, visible: &[bool], observ
         None => PartJudgement::all_present(warped.len()),
     }
 }
-
-
 
 fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) -> Result<(), DetectError> {
     if observed.is_empty() {
@@ -531,8 +522,7 @@ fn assess_fit(rep: &mut RegistrationReport, warped: &[Point3<f64>], visible: &[b
     // (17-37 mm on fits that lie 5-15 mm from the true surface).
     rep.accepted = coverage >= p.matching.min_coverage && fit_surface <= p.max_fit;
     rep.confidence = (coverage * (p.max_fit / fit_surface.max(1e-12)).min(1.0)).clamp(0.0, 1.0);
-    let whole = if judged.absent_points == 0 { fit } else { mean_nearest_distance(warped, observed) };
-    rep.criterion = p.matching.criterion_value(residual, whole);
+    rep.criterion = p.matching.criterion_value(residual, fit);
     (rep.visible_points, rep.residual, rep.fit, rep.fit_visible, rep.fit_surface, rep.coverage) = (seen.len(), residual, fit, fit_visible, fit_surface, coverage);
     (rep.absent_parts, rep.absent_points) = (judged.absent_parts.len(), judged.absent_points);
 }
@@ -633,11 +623,16 @@ pub fn default_refinement() -> CpdParams {
 /// Iterations and seconds add up; the report is re-assessed on the result.
 /// Then, on the final registration, the template parts the observation shows
 /// are absent are judged ([`DetectParams::parts`]) and the fit is re-assessed
-/// without them. Only then: the coarse, nearly affine fit leaves parts
-/// misplaced that the refinement brings home (desk:104's backrest spine, 72 mm
-/// off after the coarse stage, 5.5 mm from the true chair after refining;
-/// judged after the coarse stage and left out of the refinement, it made the
-/// fit 14.8 mm and the detection was refused).
+/// without them. Only then, for two measured reasons (`detect-bench`, one
+/// template per kind, 30 rendered procedural chairs and the real ones):
+/// - judged during matching, a template wins by losing parts: with an absent
+///   point charged 2 cm in the criterion, armchair:0 without its armrests won
+///   all five dining chairs (force-closure grasps on the true chairs 23-29 ->
+///   9-11);
+/// - the coarse, nearly affine fit leaves parts misplaced that the refinement
+///   brings home: desk:104's backrest spine, 72 mm off after the coarse stage,
+///   judged absent there and left out of the refinement, made the fit 14.8 mm
+///   (refused) instead of 5.5 mm.
 fn refine_winner(m: &mut Matched, t: &Template, observed: &[Point3<f64>], p: &DetectParams) -> Result<(), DetectError> {
     for stage in &p.refine {
         let r = register_visible(&m.warped, &m.visible, observed, stage).map_err(|source| DetectError::Registration { name: t.name.clone(), source })?;
