@@ -41,7 +41,7 @@ pub fn mesh_chairs(dir: &Path) -> std::io::Result<Vec<ChairSource>> {
 }
 
 /// One row of the table.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct BenchRow {
     pub chair: String,
     pub kind: String,
@@ -188,18 +188,9 @@ pub fn bench(
                     ChairSource::Procedural(s) => s.kind.name().to_string(),
                     ChairSource::Mesh(_) => "mesh".into(),
                 },
-                template: None,
-                fit: None,
-                fit_surface: None,
-                coverage: None,
-                detected: false,
-                reachable: false,
-                lifted: false,
                 failed_stage: Some("load".into()),
                 reason: format!("load: {e}"),
-                lift_height: 0.0,
-                tilt_deg: 0.0,
-                seconds: StageSeconds::default(),
+                ..Default::default()
             },
         };
         progress(i, &row);
@@ -228,18 +219,12 @@ mod tests {
         BenchRow {
             chair: "c".into(),
             kind: kind.into(),
-            template: None,
-            fit: None,
-            fit_surface: None,
-            coverage: None,
             detected: det.is_some(),
             reachable: det.is_some(),
             lifted,
             failed_stage: stage.map(String::from),
-            reason: String::new(),
-            lift_height: 0.0,
-            tilt_deg: 0.0,
             seconds: StageSeconds { detection: det, total: 1.0, ..Default::default() },
+            ..Default::default()
         }
     }
 

@@ -97,7 +97,7 @@ pub struct StageSeconds {
 }
 
 /// What an episode did; the JSON of `chairlift-sim episode`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct EpisodeReport {
     pub chair: String,
     /// Procedural kind, or "mesh".
@@ -193,60 +193,43 @@ pub fn plan_ranked(result: &DetectResult, cfg: &PlanConfig, attempts: usize) -> 
 /// Run one episode of `chair` against the database `templates`.
 pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig) -> Result<Episode, PhysicsError> {
     let t_all = Instant::now();
-    let mut seconds = StageSeconds::default();
     let mut report = EpisodeReport {
         chair: chair.name.clone(),
         kind: chair.kind.map_or("mesh".to_string(), |k| k.name().to_string()),
         seed: cfg.seed,
-        lifted: false,
-        failed_stage: None,
-        reason: String::new(),
-        object_points: 0,
-        template: None,
-        registration: None,
-        detected: false,
-        grasps_transferred: 0,
-        grasps_reachable: 0,
-        grasps_robust: 0,
-        reachable: false,
-        chosen: None,
-        plan_attempts: 0,
-        seconds,
-        phases: None,
-        real_time_factor: None,
-        verdict: None,
-        lift_height: 0.0,
-        tilt_deg: 0.0,
-        max_slip: 0.0,
-        peak_contact_force: 0.0,
+        ..Default::default()
     };
+    let mut seconds = StageSeconds::default();
     let mut art = Artifacts::default();
-    let finish = |mut report: EpisodeReport, mut seconds: StageSeconds, art: Artifacts, stage: Option<Stage>, reason: String| {
-        seconds.total = t_all.elapsed().as_secs_f64();
-        if let (Some(d), Some(p)) = (seconds.detect, seconds.plan) {
-            seconds.detection = Some(d + p);
-        }
-        report.seconds = seconds;
-        report.failed_stage = stage;
-        report.reason = match stage {
-            Some(s) => format!("{}: {reason}", s.name()),
-            None => String::new(),
-        };
-        Ok(Episode { report, artifacts: art })
-    };
+    let failed = run_stages(chair, templates, cfg, &mut report, &mut seconds, &mut art)?;
+    seconds.total = t_all.elapsed().as_secs_f64();
+    if let (Some(d), Some(p)) = (seconds.detect, seconds.plan) {
+        seconds.detection = Some(d + p);
+    }
+    report.seconds = seconds;
+    if let Some((stage, reason)) = failed {
+        report.failed_stage = Some(stage);
+        report.reason = format!("{}: {reason}", stage.name());
+    }
+    Ok(Episode { report, artifacts: art })
+}
 
+/// The stages of [`run_episode`] in order, recording into `report`, `seconds`
+/// and `art` as they go. Returns the stage that ended the episode and why
+/// (`None`: lifted); only a physics failure is an error.
+fn run_stages(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig, report: &mut EpisodeReport, seconds: &mut StageSeconds, art: &mut Artifacts) -> Result<Option<(Stage, String)>, PhysicsError> {
     // 1. sense
     let views = match timed(&mut seconds.sense, || sense(chair, &cfg.camera, cfg.seed)) {
         Ok((views, frames)) => {
             art.depth = frames;
             views
         }
-        Err(e) => return finish(report, seconds, art, Some(Stage::Sense), e),
+        Err(e) => return Ok(Some((Stage::Sense, e))),
     };
     // 2. segment
     let object = match timed(&mut seconds.segment, || segment(&views, &cfg.segment)) {
         Ok(s) => s.object,
-        Err(e) => return finish(report, seconds, art, Some(Stage::Segment), e.to_string()),
+        Err(e) => return Ok(Some((Stage::Segment, e.to_string()))),
     };
     report.object_points = object.points.len();
     // 3. detect
@@ -254,9 +237,9 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     dp.cpd.seed = cfg.seed;
     let detected = timed(&mut seconds.detect, || detect(templates, &object.points, &dp));
     art.object = Some(object);
-    let result = match detected {
-        Ok(r) => r,
-        Err(e) => return finish(report, seconds, art, Some(Stage::Detect), e.to_string()),
+    let result: &DetectResult = match detected {
+        Ok(r) => art.detect.insert(r),
+        Err(e) => return Ok(Some((Stage::Detect, e.to_string()))),
     };
     report.template = Some(result.template.clone());
     report.registration = Some(result.registration.clone());
@@ -265,21 +248,16 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     report.reachable = report.grasps_reachable > 0;
     let r = &result.registration;
     if !r.accepted {
-        let why = format!(
-            "registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})",
-            result.template, r.fit_surface, r.coverage, r.confidence
-        );
-        art.detect = Some(result);
-        return finish(report, seconds, art, Some(Stage::Detect), why);
+        let why = format!("registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})", result.template, r.fit_surface, r.coverage, r.confidence);
+        return Ok(Some((Stage::Detect, why)));
     }
     if result.grasps.is_empty() {
-        art.detect = Some(result);
-        return finish(report, seconds, art, Some(Stage::Detect), "no transferred grasp closes on the reconstruction".into());
+        return Ok(Some((Stage::Detect, "no transferred grasp closes on the reconstruction".into())));
     }
     report.detected = true;
     // 4. plan, in detect's order (reachable, then robust to the registration error, then score)
     report.grasps_robust = result.grasps.iter().filter(|g| g.robust).count();
-    let planned = timed(&mut seconds.plan, || plan_ranked(&result, &cfg.plan, cfg.max_plan_attempts));
+    let planned = timed(&mut seconds.plan, || plan_ranked(result, &cfg.plan, cfg.max_plan_attempts));
     let (rank, plan) = match planned {
         Ok((rank, plan, tried)) => {
             report.plan_attempts = tried;
@@ -287,13 +265,11 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
         }
         Err((tried, e)) => {
             report.plan_attempts = tried;
-            art.detect = Some(result);
-            return finish(report, seconds, art, Some(Stage::Plan), format!("none of {tried} ranked grasps plans; first: {e}"));
+            return Ok(Some((Stage::Plan, format!("none of {tried} ranked grasps plans; first: {e}"))));
         }
     };
     report.chosen = Some(rank);
     art.chosen = Some(result.grasps[rank].clone());
-    art.detect = Some(result);
     // 5. execute, 6. verdict
     let t = Instant::now();
     let exec = execute(&chair.body, &plan, &cfg.physics, cfg.hold_s, &cfg.verdict)?;
@@ -309,9 +285,5 @@ pub fn run_episode(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConf
     report.peak_contact_force = v.peak_contact_force;
     report.verdict = Some(v.clone());
     art.execution = Some(exec);
-    if v.lifted {
-        finish(report, seconds, art, None, String::new())
-    } else {
-        finish(report, seconds, art, Some(Stage::Verdict), v.reason)
-    }
+    Ok(if v.lifted { None } else { Some((Stage::Verdict, v.reason)) })
 }
