@@ -825,11 +825,12 @@ mod tests {
         assert!(longest < 1.2, "longest block side {longest} of 2");
     }
 
-    /// The truncated E-step against the dense f64 reference, on a surface
-    /// (targets = template points + noise, as in registration): each
-    /// column loses less than eps of its mass, so `sum_m |P1_m - P1ref_m|` is
-    /// at most `2 eps N` (plus f32 rounding), and the truncation must actually
-    /// skip most pairs once sigma is small.
+    /// The truncated E-step on a surface (targets = template points + noise,
+    /// as in registration): each column loses less than eps of its mass, so
+    /// against the dense f32 path `sum_m |P1_m - P1dense_m|` is at most
+    /// `2 eps N` plus rounding (a slack 20 times below that bound at eps = 1e-6);
+    /// against the f64 reference it adds the dense path's own f32 error; and the
+    /// truncation must actually skip most pairs once sigma is small.
     #[test]
     fn truncated_estep_matches_dense_within_its_bound() {
         // Template on a sphere of radius 0.5 (a surface, as chairs are).
@@ -858,6 +859,13 @@ mod tests {
                 let l1: f64 = tr.p1.iter().zip(&slow.p1).map(|(a, b)| (a - b).abs()).sum();
                 let l1_dense: f64 = dense.p1.iter().zip(&slow.p1).map(|(a, b)| (a - b).abs()).sum();
                 assert!(l1 <= 2.0 * eps * n + l1_dense + 1e-4 * n, "eps {eps} sigma2 {sigma2}: L1 {l1} (dense {l1_dense})");
+                let own: f64 = tr.p1.iter().zip(&dense.p1).map(|(a, b)| (a - b).abs()).sum();
+                let own_x: f64 = tr.px.iter().zip(&dense.px).map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).sum::<f64>()).sum();
+                // the truncation's own loss, against the same f32 arithmetic with
+                // nothing skipped: within 2 eps N plus summation-order rounding
+                // (measured up to 1.1e-4 here at eps 1e-6, against a bound of 8e-3)
+                assert!(own <= 2.0 * eps * n + 1e-7 * n, "eps {eps} sigma2 {sigma2}: L1 to dense f32 {own} > {}", 2.0 * eps * n);
+                assert!(own_x <= 3.0 * (2.0 * eps * n + 1e-7 * n), "eps {eps} sigma2 {sigma2}: PX L1 to dense f32 {own_x}");
                 let lx: f64 =
                     tr.px.iter().zip(&slow.px).map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).sum::<f64>()).sum();
                 assert!(lx <= 3.0 * (2.0 * eps * n + 1e-4 * n), "eps {eps} sigma2 {sigma2}: PX L1 {lx}");
