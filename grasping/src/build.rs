@@ -33,6 +33,12 @@ pub struct BuildOptions {
     /// dropped before pairing, so the M kept dual grasps are ones the cell can use.
     /// `None` (default): the paper's cell-independent database.
     pub cell_reach: Option<control::reach::ReachConfig>,
+    /// With `cell_reach`: also check the template turned about its footprint
+    /// centre by k/N of a full turn (k = 1..N-1), and keep a hypothesis or pair
+    /// usable in any of the N turns. A chair in the cell may face any way
+    /// (the paper's chair faces +y where the procedural ones face +x), and
+    /// detection turns templates by quarter turns; 1 (default): as it stands.
+    pub cell_reach_turns: usize,
 }
 
 impl Default for BuildOptions {
@@ -46,6 +52,7 @@ impl Default for BuildOptions {
             sampler: AntipodalParams::default(),
             synthesis: SynthesisParams::default(),
             cell_reach: None,
+            cell_reach_turns: 1,
         }
     }
 }
@@ -90,6 +97,7 @@ pub fn build_record(opts: &BuildOptions, report: &BuildReport) -> crate::databas
         mu: opts.mu,
         cell_reach: opts.cell_reach.is_some(),
         cell_reach_lift: opts.cell_reach.as_ref().is_some_and(|c| c.lift.is_some()),
+        cell_reach_turns: opts.cell_reach_turns,
         max_evaluations: opts.synthesis.max_evaluations,
         exact: report.synthesis.exact,
         pairs_total: report.synthesis.pairs_total,
@@ -146,21 +154,38 @@ pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
 /// Each kept hypothesis records which arms reach it (`reach_arms`), so the synthesis
 /// pairs only hypotheses the dual check's arm assignment can give to arms that reach
 /// them; whether the two arms are also free of each other is left to the dual check.
-pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypothesis>, mesh: &geometry::TriMesh, cfg: &control::reach::ReachConfig) -> Result<usize, String> {
+pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypothesis>, mesh: &geometry::TriMesh, cfg: &control::reach::ReachConfig, turns: usize) -> Result<usize, String> {
     use control::cell::ArmId;
     use control::reach::{assess_single, GraspStatus};
+    use crate::hypothesis::TurnedReach;
     use rayon::prelude::*;
-    let obstacle = control::collision::ChairObstacle::from_mesh(mesh).map_err(|e| format!("chair obstacle for the reachability filter: {e}"))?;
-    let scene = control::collision::Scene::ur10_cell(Some(obstacle));
-    let arms: Vec<[bool; 2]> = hyps
-        .par_iter()
-        .map(|h| [ArmId::A, ArmId::B].map(|arm| assess_single(&scene, arm, &h.X_WG, cfg) == GraspStatus::Reachable))
-        .collect();
-    for (h, r) in hyps.iter_mut().zip(&arms) {
-        h.reach_arms = Some(*r);
+    let (lo, hi) = mesh.aabb();
+    let centre = nalgebra::Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
+    for k in 0..turns.max(1) {
+        // the template turned by k/N about its footprint centre: X_W'W
+        let turn = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::from(centre),
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), k as f64 * std::f64::consts::TAU / turns.max(1) as f64),
+        ) * nalgebra::Isometry3::translation(-centre.x, -centre.y, 0.0);
+        let obstacle = control::collision::ChairObstacle::from_mesh(&mesh.transformed(&turn)).map_err(|e| format!("chair obstacle for the reachability filter: {e}"))?;
+        let scene = control::collision::Scene::ur10_cell(Some(obstacle));
+        let arms: Vec<[bool; 2]> = hyps
+            .par_iter()
+            .map(|h| {
+                let X_WG = turn * h.X_WG;
+                [ArmId::A, ArmId::B].map(|arm| assess_single(&scene, arm, &X_WG, cfg) == GraspStatus::Reachable)
+            })
+            .collect();
+        for (h, r) in hyps.iter_mut().zip(arms) {
+            if k == 0 {
+                h.reach_arms = Some(r);
+            } else {
+                h.reach_turns.push(TurnedReach { p_WG: (turn * h.X_WG).translation.vector.into(), arms: r });
+            }
+        }
     }
     let before = hyps.len();
-    hyps.retain(|h| h.reach_arms.is_some_and(|r| r[0] || r[1]));
+    hyps.retain(|h| h.reach_arms.is_some_and(|r| r[0] || r[1]) || h.reach_turns.iter().any(|t| t.arms[0] || t.arms[1]));
     Ok(before - hyps.len())
 }
 
@@ -179,6 +204,9 @@ pub fn build_template(
     opts.synthesis.validate().map_err(BuildError::Parameter)?;
     if opts.samples == 0 {
         return Err(BuildError::Parameter("--samples must be at least 1".into()));
+    }
+    if !(1..=36).contains(&opts.cell_reach_turns) {
+        return Err(BuildError::Parameter(format!("--cell-reach-turns {} must be in 1..=36", opts.cell_reach_turns)));
     }
     if !(opts.mu.is_finite() && opts.mu >= 0.0) {
         return Err(BuildError::Parameter(format!("mu = {} must be a non-negative number", opts.mu)));
@@ -207,7 +235,7 @@ pub fn build_template(
     // 2-4. hypotheses
     let (mut hyps, counts) = sample_hypotheses(&oriented, opts.samples, &opts.sampler, &opts.gripper, &collider, progress.samples_done);
     let unreachable_hypotheses = match &opts.cell_reach {
-        Some(cfg) => drop_unreachable_hypotheses(&mut hyps, mesh, cfg).map_err(mesh_err)?,
+        Some(cfg) => drop_unreachable_hypotheses(&mut hyps, mesh, cfg, opts.cell_reach_turns).map_err(mesh_err)?,
         None => 0,
     };
     let t2 = Instant::now();

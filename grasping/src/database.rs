@@ -103,6 +103,9 @@ pub struct BuildRecord {
     pub cell_reach: bool,
     /// With `cell_reach`: the lift was checked too (not `--cell-reach-no-lift`).
     pub cell_reach_lift: bool,
+    /// With `cell_reach`: the turns of the template checked (`--cell-reach-turns`; 1: as it stands).
+    #[serde(default = "one_turn")]
+    pub cell_reach_turns: usize,
     /// `--max-evaluations` (None: no cap).
     pub max_evaluations: Option<usize>,
     /// The kept grasps are exactly those of evaluating every pair.
@@ -135,6 +138,11 @@ pub fn encode(templates: &[Template]) -> Vec<u8> {
 /// Encode a database with its build records.
 pub fn encode_database(db: &Database) -> Vec<u8> {
     encode_parts(&db.templates, &db.builds)
+}
+
+/// Databases written before `cell_reach_turns` existed checked the template as it stood.
+fn one_turn() -> usize {
+    1
 }
 
 fn encode_parts(templates: &[Template], builds: &std::collections::BTreeMap<String, BuildRecord>) -> Vec<u8> {
@@ -297,6 +305,7 @@ mod tests {
             mu: 0.8,
             cell_reach: true,
             cell_reach_lift: false,
+            cell_reach_turns: 1,
             max_evaluations: Some(7),
             exact: false,
             pairs_total: 3,

@@ -58,6 +58,10 @@ pub struct BuildDbArgs {
     /// With --cell-reach: check grasp and approach only, not the lift.
     #[arg(long, requires = "cell_reach")]
     pub cell_reach_no_lift: bool,
+    /// With --cell-reach: also keep what the cell can use with the template
+    /// turned by k/N of a full turn (k = 1..N-1), for chairs that face another way.
+    #[arg(long, requires = "cell_reach", default_value_t = 1)]
+    pub cell_reach_turns: usize,
     /// Picture of the template with its best grasps and the sampling chart.
     #[arg(long)]
     pub png: Option<PathBuf>,
@@ -97,6 +101,7 @@ pub fn run(a: &BuildDbArgs) -> anyhow::Result<()> {
             lift: if a.cell_reach_no_lift { None } else { control::reach::ReachConfig::default().lift },
             ..Default::default()
         }),
+        cell_reach_turns: a.cell_reach_turns,
         ..Default::default()
     };
     let bar = super::progress_bar(a.samples as u64, "sampling");

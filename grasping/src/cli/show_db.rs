@@ -49,7 +49,10 @@ pub fn run(a: &ShowDbArgs) -> anyhow::Result<()> {
                         out,
                         "  built by chairlift {}: {} samples ({} cloud points), seed {}, cell reach {}, max evaluations {}, {} ({} of {} pairs evaluated)",
                         b.chairlift_version, b.samples, b.cloud_points, b.seed,
-                        if b.cell_reach { if b.cell_reach_lift { "with lift" } else { "without lift" } } else { "off" },
+                        match (b.cell_reach, b.cell_reach_lift, b.cell_reach_turns) {
+                            (false, ..) => "off".to_string(),
+                            (true, lift, turns) => format!("{}{}", if lift { "with lift" } else { "without lift" }, if turns > 1 { format!(" in {turns} turns") } else { String::new() }),
+                        },
                         b.max_evaluations.map_or("none".to_string(), |m| m.to_string()),
                         if b.exact { "exact" } else { "not exact" }, b.pairs_evaluated, b.pairs_total
                     )?,

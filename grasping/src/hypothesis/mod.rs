@@ -38,6 +38,19 @@ pub struct GraspHypothesis {
     /// (`BuildOptions::cell_reach`); `None`: not checked, any pairing allowed.
     #[serde(default)]
     pub reach_arms: Option<[bool; 2]>,
+    /// The same with the template turned about its footprint centre by k/N of
+    /// a full turn, k = 1..N (`BuildOptions::cell_reach_turns` = N; empty for 1).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reach_turns: Vec<TurnedReach>,
+}
+
+/// Reachability of a hypothesis with its template turned ([`GraspHypothesis::reach_turns`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TurnedReach {
+    /// The TCP position with the template turned (world frame).
+    pub p_WG: [f64; 3],
+    /// Which arms ([a, b]) can execute it alone there.
+    pub arms: [bool; 2],
 }
 
 /// What happened to one sample.
@@ -75,7 +88,7 @@ pub fn evaluate_sample(
         return SampleOutcome::RejectedCollision;
     }
     match close_fingers(collider, gripper, &X_WG) {
-        Ok((contacts, closed_y)) => SampleOutcome::Accepted(GraspHypothesis { X_WG, contacts, closed_y, sample: index, reach_arms: None }),
+        Ok((contacts, closed_y)) => SampleOutcome::Accepted(GraspHypothesis { X_WG, contacts, closed_y, sample: index, reach_arms: None, reach_turns: Vec::new() }),
         Err(f) => SampleOutcome::RejectedSimulation(f),
     }
 }

@@ -215,6 +215,7 @@ mod tests {
             closed_y: [w, w],
             sample: 0,
             reach_arms: None,
+            reach_turns: Vec::new(),
         }
     }
 

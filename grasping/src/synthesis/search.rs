@@ -89,14 +89,19 @@ fn prepare<'a>(hyps: &'a [GraspHypothesis], model: &ContactModel, params: &Synth
 
 /// A pair is a candidate unless both hypotheses were checked for the cell's arms
 /// and the arm assignment of the dual check (`control::reach::assign_arms`: nearest
-/// arm, one per grasp) gives one of them an arm that cannot execute it.
+/// arm, one per grasp) gives one of them an arm that cannot execute it, with the
+/// template as it stands and in every turn checked (`reach_turns`).
 fn pair_allowed(p: &Prepared, i: usize, j: usize) -> bool {
     let (a, b) = (p.hyps[i], p.hyps[j]);
+    let executable = |ra: [bool; 2], rb: [bool; 2], pa: [f64; 3], pb: [f64; 3]| {
+        let arms = control::reach::assign_arms([pa.into(), pb.into()], [None, None]);
+        let idx = |arm: control::cell::ArmId| if arm == control::cell::ArmId::A { 0 } else { 1 };
+        ra[idx(arms[0])] && rb[idx(arms[1])]
+    };
     match (a.reach_arms, b.reach_arms) {
         (Some(ra), Some(rb)) => {
-            let arms = control::reach::assign_arms([a.X_WG.translation.vector.into(), b.X_WG.translation.vector.into()], [None, None]);
-            let idx = |arm: control::cell::ArmId| if arm == control::cell::ArmId::A { 0 } else { 1 };
-            ra[idx(arms[0])] && rb[idx(arms[1])]
+            let p_W = |h: &GraspHypothesis| h.X_WG.translation.vector.into();
+            executable(ra, rb, p_W(a), p_W(b)) || a.reach_turns.iter().zip(&b.reach_turns).any(|(ta, tb)| executable(ta.arms, tb.arms, ta.p_WG, tb.p_WG))
         }
         _ => true,
     }
@@ -485,6 +490,7 @@ mod tests {
                 closed_y: [w, w],
                 sample: k,
                 reach_arms: None,
+                reach_turns: Vec::new(),
             });
         }
         out
