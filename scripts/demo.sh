@@ -30,7 +30,9 @@ DB="$OUT/db.clgrasp"
 if [ ! -f "$DB" ]; then
   stage "1. grasp database: a template per kind plus an armrest desk chair and a round three-legged stool, 10,000 samples each (built once, cached in $DB)"
   # --cell-reach keeps only grasps that the arm they fall to can reach, approach
-  # and lift; --max-evaluations caps the pair synthesis (see grasping/README.md).
+  # and lift, with the chair as it stands or turned by quarter turns
+  # (--cell-reach-turns 4: a chair may face any way); --max-evaluations caps the
+  # pair synthesis (see grasping/README.md).
   tmp="$OUT/.db.clgrasp.tmp"
   rm -f "$tmp"
   # The generator's desk chairs come with and without armrests and its stools with
@@ -41,7 +43,7 @@ if [ ! -f "$DB" ]; then
     png=""; [ "$template" = dining:0 ] && png="--png $OUT/db.png"
     name="${template/:/-}"
     "$BIN/chairlift-grasping" build-db --chair "$template" --samples 10000 --seed 1 \
-      --cell-reach --max-evaluations 1500 --out "$tmp" $append $png --json > "$OUT/build-db-$name.json"
+      --cell-reach --cell-reach-turns 4 --max-evaluations 1500 --out "$tmp" $append $png --json > "$OUT/build-db-$name.json"
     python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("  %s  %d of %d samples accepted, %d dual grasps kept, %.1f s" % (sys.argv[2], d["accepted"], d["samples"], d["kept"], d["seconds"]["total"]))' \
       "$OUT/build-db-$name.json" "$template" >&2
   done
