@@ -131,7 +131,7 @@ fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Templ
         }
     })
     .context("one-process bus episode")?;
-    let v = &ep.verdict_numbers;
+    let v = &ep.verdict;
     if !json {
         println!("{}: {}", chair.name, ep.verdict);
     }

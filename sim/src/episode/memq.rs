@@ -59,9 +59,8 @@ pub struct MemqEpisode {
     pub lines: Vec<String>,
     pub reached_done: bool,
     pub lifted: bool,
-    /// One line: the verdict and its numbers.
-    pub verdict: String,
-    pub verdict_numbers: Verdict,
+    /// The simulator's verdict (its Display is the one-line summary).
+    pub verdict: Verdict,
     /// Joint states of arm a and b, idle repeats dropped.
     pub states: [Vec<JointState>; 2],
     pub sim_seconds: f64,
@@ -143,8 +142,9 @@ pub fn run_memq_episode(
         }
         changes.extend(monitor.tick(now()));
         for c in changes {
-            on_line(&c.line());
-            lines.push(c.line());
+            let line = c.line();
+            on_line(&line);
+            lines.push(line);
             last_change = Some(c);
         }
         if monitor.stage() == Stage::Hold {
@@ -153,7 +153,6 @@ pub fn run_memq_episode(
     }
     robot.set_free_run(false);
     let verdict = robot.cell().verdict(&VerdictParams::default());
-    let verdict_numbers = verdict.clone();
     let reached_done = last_change.as_ref().is_some_and(|c| c.next == Some(Stage::Done) && matches!(c.result, StageResult::Ok(_)));
     // consecutive identical reports (the robot's idle reports) dropped
     let states = [0, 1].map(|i| {
@@ -165,12 +164,8 @@ pub fn run_memq_episode(
         lines,
         reached_done,
         lifted: reached_done && verdict.lifted,
-        verdict: format!(
-            "lifted {} ({}): lift height {:.3} m, tilt {:.1} deg, held {:.1} s, held by {:?}",
-            verdict.lifted, verdict.reason, verdict.lift_height, verdict.tilt_deg, verdict.hold_seconds, verdict.held
-        ),
+        verdict,
         states,
-        verdict_numbers,
         sim_seconds: robot.cell().time(),
         setpoints: control.summary().setpoints,
         wall_seconds: wall.elapsed().as_secs_f64(),

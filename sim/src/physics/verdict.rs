@@ -73,6 +73,17 @@ impl Verdict {
     }
 }
 
+/// One line: the outcome and its numbers.
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "lifted {} ({}): lift height {:.3} m, tilt {:.1} deg, held {:.1} s, held by {:?}",
+            self.lifted, self.reason, self.lift_height, self.tilt_deg, self.hold_seconds, self.held
+        )
+    }
+}
+
 fn tilt_deg(X0: &Isometry3<f64>, X: &Isometry3<f64>) -> f64 {
     // the chair's own "up" (its initial world z in the chair frame) after the motion
     let z_C = X0.rotation.inverse() * Vector3::z();
