@@ -79,17 +79,19 @@ pub fn execute(chair: &ChairBody, plan: &DualPlan, physics: &LiftConfig, hold_s:
         let (va, vb) = (std::array::from_fn(|i| sp.qd[i]), std::array::from_fn(|i| sp.qd[6 + i]));
         cell.set_joint_target(0, &qa, &va);
         cell.set_joint_target(1, &qb, &vb);
-        if let Event::GripperClose(mask) | Event::GripperOpen(mask) = sp.event {
-            let action = match sp.event {
-                Event::GripperClose(_) => GripperAction::Close { speed: CLOSE_SPEED, force: CLOSE_FORCE },
-                _ => GripperAction::Open { speed: CLOSE_SPEED },
-            };
-            let planned = control::plan::dual_plan::tcp_poses(&sp.q);
-            for g in 0..2 {
-                if mask & (1 << g) != 0 {
-                    cell.set_gripper(g, action);
-                }
-                if matches!(sp.event, Event::GripperClose(_)) {
+        let gripper = match sp.event {
+            Event::GripperClose(mask) => Some((mask, GripperAction::Close { speed: CLOSE_SPEED, force: CLOSE_FORCE })),
+            Event::GripperOpen(mask) => Some((mask, GripperAction::Open { speed: CLOSE_SPEED })),
+            Event::None => None,
+        };
+        if let Some((mask, action)) = gripper {
+            for g in (0..2).filter(|g| mask & (1 << g) != 0) {
+                cell.set_gripper(g, action);
+            }
+            // how far each TCP is from the plan when the fingers start to close
+            if let GripperAction::Close { .. } = action {
+                let planned = control::plan::dual_plan::tcp_poses(&sp.q);
+                for g in 0..2 {
                     let measured = cell.tcp_pose(g)?;
                     phases.tracking_error_at_close[g] = (measured.translation.vector - planned[g].translation.vector).norm();
                 }
