@@ -154,6 +154,9 @@ pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
 /// Each kept hypothesis records which arms reach it (`reach_arms`), so the synthesis
 /// pairs only hypotheses the dual check's arm assignment can give to arms that reach
 /// them; whether the two arms are also free of each other is left to the dual check.
+/// With `turns` = N > 1 the check is repeated with the chair and the hypothesis
+/// turned by k/N of a full turn about the footprint centre (k = 1..N-1, recorded
+/// in `reach_turns`), and a hypothesis is kept when it is usable in any turn.
 pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypothesis>, mesh: &geometry::TriMesh, cfg: &control::reach::ReachConfig, turns: usize) -> Result<usize, String> {
     use control::cell::ArmId;
     use control::reach::{assess_single, GraspStatus};
