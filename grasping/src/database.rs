@@ -305,12 +305,20 @@ mod tests {
             mu: 0.8,
             cell_reach: true,
             cell_reach_lift: false,
-            cell_reach_turns: 1,
+            cell_reach_turns: 4,
             max_evaluations: Some(7),
             exact: false,
             pairs_total: 3,
             pairs_evaluated: 2,
         }
+    }
+
+    #[test]
+    fn a_build_record_written_before_turns_existed_reads_as_one_turn() {
+        let mut json = serde_json::to_value(record()).unwrap();
+        json.as_object_mut().unwrap().remove("cell_reach_turns");
+        let old: BuildRecord = serde_json::from_value(json).unwrap();
+        assert_eq!(old, BuildRecord { cell_reach_turns: 1, ..record() });
     }
 
     #[test]
