@@ -556,14 +556,7 @@ mod tests {
 
     #[test]
     fn cross_polytope_and_simplex() {
-        let mut pts = Vec::new();
-        for i in 0..6 {
-            for s in [-1.0, 1.0] {
-                let mut w = Vector6::zeros();
-                w[i] = s;
-                pts.push(w);
-            }
-        }
+        let pts = crate::analysis::fixtures::cross_polytope();
         let h = convex_hull(&pts).unwrap();
         assert!((h.volume() - 64.0 / 720.0).abs() < 1e-12);
         assert_eq!(h.facets.len(), 64);

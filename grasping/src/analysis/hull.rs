@@ -157,14 +157,7 @@ mod tests {
     #[test]
     fn cross_polytope_volume_and_inradius() {
         // conv(+-e_i): volume 2^6/6! , facet distance 1/sqrt(6)
-        let mut pts = Vec::new();
-        for i in 0..6 {
-            for s in [-1.0, 1.0] {
-                let mut w = Wrench::zeros();
-                w[i] = s;
-                pts.push(w);
-            }
-        }
+        let pts = crate::analysis::fixtures::cross_polytope();
         let m = wrench_hull_metrics(&pts);
         assert!((m.volume - 64.0 / 720.0).abs() < 1e-12, "volume {}", m.volume);
         assert!((m.epsilon - 1.0 / 6f64.sqrt()).abs() < 1e-12);

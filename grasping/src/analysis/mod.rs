@@ -53,6 +53,25 @@ pub fn analyse_grasp(contacts: &[Contact], model: &ContactModel) -> GraspQuality
     GraspQuality { force_closure: m.origin_inside, epsilon: m.epsilon.max(0.0), v1: m.volume }
 }
 
+/// Point sets the hull tests share.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::Wrench;
+
+    /// The 6-D cross-polytope conv(±e_i): volume 2^6/6!, facet distance 1/sqrt 6, 64 facets.
+    pub fn cross_polytope() -> Vec<Wrench> {
+        (0..6)
+            .flat_map(|i| {
+                [-1.0, 1.0].map(|s| {
+                    let mut w = Wrench::zeros();
+                    w[i] = s;
+                    w
+                })
+            })
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
