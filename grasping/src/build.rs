@@ -149,6 +149,16 @@ pub fn template_cloud(cloud: &geometry::PointCloud) -> geometry::PointCloud {
     best
 }
 
+/// The rigid motion that turns `mesh` by `angle` (rad) about the vertical
+/// through its footprint (xy bounding-box) centre: how a chair of that shape
+/// stands when it faces another way.
+pub fn footprint_turn(mesh: &geometry::TriMesh, angle: f64) -> nalgebra::Isometry3<f64> {
+    let (lo, hi) = mesh.aabb();
+    let c = nalgebra::Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
+    nalgebra::Isometry3::from_parts(nalgebra::Translation3::from(c), nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), angle))
+        * nalgebra::Isometry3::translation(-c.x, -c.y, 0.0)
+}
+
 /// Drop the hypotheses (above `min_z` or not: the synthesis filters height itself)
 /// that neither UR10 of the cell can execute alone; returns how many were dropped.
 /// Each kept hypothesis records which arms reach it (`reach_arms`), so the synthesis
@@ -162,14 +172,8 @@ pub fn drop_unreachable_hypotheses(hyps: &mut Vec<crate::hypothesis::GraspHypoth
     use control::reach::{assess_single, GraspStatus};
     use crate::hypothesis::TurnedReach;
     use rayon::prelude::*;
-    let (lo, hi) = mesh.aabb();
-    let centre = nalgebra::Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
     for k in 0..turns.max(1) {
-        // the template turned by k/N about its footprint centre: X_W'W
-        let turn = nalgebra::Isometry3::from_parts(
-            nalgebra::Translation3::from(centre),
-            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), k as f64 * std::f64::consts::TAU / turns.max(1) as f64),
-        ) * nalgebra::Isometry3::translation(-centre.x, -centre.y, 0.0);
+        let turn = footprint_turn(mesh, k as f64 * std::f64::consts::TAU / turns.max(1) as f64);
         let obstacle = control::collision::ChairObstacle::from_mesh(&mesh.transformed(&turn)).map_err(|e| format!("chair obstacle for the reachability filter: {e}"))?;
         let scene = control::collision::Scene::ur10_cell(Some(obstacle));
         let arms: Vec<[bool; 2]> = hyps

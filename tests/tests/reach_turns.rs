@@ -13,9 +13,8 @@
 use control::collision::{ChairObstacle, Scene};
 use control::reach::{assess_dual, ReachConfig};
 use geometry::chair::{Chair, ChairKind};
-use grasping::build::{build_template, BuildOptions, CHAIR_DENSITY};
+use grasping::build::{build_template, footprint_turn, BuildOptions, CHAIR_DENSITY};
 use grasping::synthesis::SynthesisParams;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use tests::quiet;
 
 /// Dual grasps of a dining:0 database built for `turns`, reachable with the
@@ -33,11 +32,9 @@ fn reachable(turns: usize) -> (usize, [usize; 2]) {
         ..Default::default()
     };
     let (template, _) = build_template("dining:0", "dining:0", &mesh, chair.mass_properties(CHAIR_DENSITY).com, &opts, &quiet()).unwrap();
-    let (lo, hi) = mesh.aabb();
-    let c = Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
     let mut counts = [0; 2];
     for (k, yaw) in [0.0, std::f64::consts::FRAC_PI_2].into_iter().enumerate() {
-        let turn = Isometry3::from_parts(Translation3::from(c), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)) * Isometry3::translation(-c.x, -c.y, 0.0);
+        let turn = footprint_turn(&mesh, yaw);
         let scene = Scene::ur10_cell(Some(ChairObstacle::from_mesh(&mesh.transformed(&turn)).unwrap()));
         counts[k] = template.grasps.iter().filter(|g| assess_dual(&scene, &[turn * g.arms[0].X_WG, turn * g.arms[1].X_WG], [None, None], &ReachConfig::default()).reachable).count();
     }

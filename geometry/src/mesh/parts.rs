@@ -1,7 +1,8 @@
 //! A mesh's parts: its connected components (triangles joined through shared
-//! vertices), and the mesh without some of them. A procedural chair is built part by part (seat, each leg, each
-//! slat), so its components are those parts; a real mesh may be one component
-//! or many, and nothing downstream relies on either.
+//! vertices), and the mesh without some of them. A procedural chair is built
+//! part by part (seat, each leg, each slat), so its components are those parts;
+//! a real mesh may be one component or many, and nothing downstream relies on
+//! either.
 
 use nalgebra::Point3;
 use parry3d_f64::query::PointQueryWithLocation;
@@ -107,9 +108,8 @@ mod tests {
         assert_eq!(parts.of_triangle.len(), mesh.triangles.len());
         // each part's triangles are a closed box or prism: its volume is positive
         for k in 0..parts.count as u32 {
-            let mut part = TriMesh::default();
-            part.vertices = mesh.vertices.clone();
-            part.triangles = mesh.triangles.iter().zip(&parts.of_triangle).filter(|(_, p)| **p == k).map(|(t, _)| *t).collect();
+            let triangles = mesh.triangles.iter().zip(&parts.of_triangle).filter(|(_, p)| **p == k).map(|(t, _)| *t).collect();
+            let part = TriMesh::new(mesh.vertices.clone(), triangles);
             assert!(part.signed_volume() > 0.0, "part {k}");
         }
     }
