@@ -9,6 +9,7 @@
 #![allow(non_snake_case)]
 
 use super::bullet::Shape;
+use super::mass::{self, MassOptions};
 use geometry::chair::{Chair, PartShape};
 use geometry::TriMesh;
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -99,16 +100,18 @@ impl ChairBody {
         Ok(ChairBody { pieces, mass: mp.mass, inertia_diag, X_WI, support_I })
     }
 
-    /// Pieces from an arbitrary closed mesh by V-HACD (parry3d-f64); the mass
-    /// properties are those of the mesh itself (closed surface, uniform density).
+    /// Pieces from an arbitrary mesh by V-HACD (parry3d-f64); the mass
+    /// properties are those of the mesh itself, uniform density, whatever its
+    /// winding: closed parts solid, open parts 10 mm shells ([`super::mass`]).
     pub fn from_mesh(mesh: &TriMesh, mass: ChairMass) -> Result<ChairBody, ChairBodyError> {
         use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
         if mesh.triangles.is_empty() || mesh.vertices.len() < 4 {
             return Err(ChairBodyError::BadMesh("fewer than 4 vertices or no triangles".into()));
         }
-        let (volume, com, inertia_unit) = mesh_mass_properties(mesh);
+        let mp = mass::mesh_mass(mesh, &MassOptions::default()).map_err(|e| ChairBodyError::BadMesh(e.to_string()))?;
+        let (volume, com, inertia_unit) = (mp.volume, mp.com, mp.inertia);
         if !(volume > 1e-9) {
-            return Err(ChairBodyError::BadMesh(format!("enclosed volume {volume} m³ (open or inverted mesh?)")));
+            return Err(ChairBodyError::BadMesh(format!("material volume {volume} m³ is below 1 mm³")));
         }
         let density = density_for(mass, volume)?;
         let total = density * volume;
@@ -162,31 +165,15 @@ pub fn principal_frame(com: Point3<f64>, inertia_W: &Matrix3<f64>) -> (Isometry3
     (Isometry3::from_parts(Translation3::from(com.coords), rot), d)
 }
 
-/// Volume, centroid and inertia about the centroid (world axes) of a closed mesh
-/// of unit density, by signed tetrahedra from the origin.
+/// Volume, centroid and inertia about the centroid (world axes) of a mesh of
+/// unit density, whatever its winding: closed components are solids, open ones
+/// shells of [`mass::DEFAULT_SHELL_THICKNESS`] (see [`super::mass`]). A mesh
+/// without material gives (0, origin, 0).
 pub fn mesh_mass_properties(mesh: &TriMesh) -> (f64, Point3<f64>, Matrix3<f64>) {
-    let mut vol = 0.0;
-    let mut first = Vector3::zeros();
-    // second moments ∫ x x^T dV
-    let mut second = Matrix3::zeros();
-    let canon = Matrix3::new(2.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0) / 120.0;
-    for t in &mesh.triangles {
-        let a = mesh.vertices[t[0] as usize].coords;
-        let b = mesh.vertices[t[1] as usize].coords;
-        let c = mesh.vertices[t[2] as usize].coords;
-        let A = Matrix3::from_columns(&[a, b, c]);
-        let det = A.determinant();
-        vol += det / 6.0;
-        first += det / 24.0 * (a + b + c);
-        second += A * canon * A.transpose() * det;
+    match mass::mesh_mass(mesh, &MassOptions::default()) {
+        Ok(m) => (m.volume, m.com, m.inertia),
+        Err(_) => (0.0, Point3::origin(), Matrix3::zeros()),
     }
-    if vol.abs() < 1e-15 {
-        return (0.0, Point3::origin(), Matrix3::zeros());
-    }
-    let com = first / vol;
-    let second_c = second - com * com.transpose() * vol;
-    let inertia = Matrix3::identity() * second_c.trace() - second_c;
-    (vol, Point3::from(com), inertia)
 }
 
 #[cfg(test)]
