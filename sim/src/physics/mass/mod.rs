@@ -306,3 +306,91 @@ fn winding_number(surface: &[Triangle], p: &Point3<f64>) -> f64 {
     }
     omega / (4.0 * std::f64::consts::PI)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Isometry3;
+
+    /// An axis-aligned box [lo, hi] as 12 outward triangles; `skip_top` leaves
+    /// out its +z face.
+    fn boxed(lo: Point3<f64>, hi: Point3<f64>, skip_top: bool) -> TriMesh {
+        let v: Vec<Point3<f64>> = (0..8)
+            .map(|i| Point3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+            .collect();
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let mut t = Vec::new();
+        for (k, q) in quads.iter().enumerate() {
+            if skip_top && k == 1 {
+                continue;
+            }
+            t.push([q[0], q[1], q[2]]);
+            t.push([q[0], q[2], q[3]]);
+        }
+        TriMesh::new(v, t)
+    }
+
+    fn p(x: f64, y: f64, z: f64) -> Point3<f64> {
+        Point3::new(x, y, z)
+    }
+
+    #[test]
+    fn an_open_box_is_filled_and_a_shallow_tray_is_a_shell() {
+        // a unit box without its top: the lid is 1/5 of its area, it is filled
+        let open = boxed(p(0.0, 0.0, 0.0), p(1.0, 1.0, 1.0), true);
+        let m = mesh_mass(&open, &MassOptions::default()).unwrap();
+        assert_eq!(m.count(ComponentKind::Filled), 1);
+        assert!((m.volume - 1.0).abs() < 1e-12);
+        assert!((m.com - p(0.5, 0.5, 0.5)).norm() < 1e-12);
+        assert!((m.inertia - Matrix3::identity() / 6.0).norm() < 1e-12);
+        // a 1 × 1 × 0.1 tray: the lid would be 1/1.4 of its area, it is a shell
+        let tray = boxed(p(0.0, 0.0, 0.0), p(1.0, 1.0, 0.1), true);
+        let t = 0.01;
+        let m = mesh_mass(&tray, &MassOptions { shell_thickness: t }).unwrap();
+        assert_eq!(m.count(ComponentKind::Shell), 1);
+        assert!((m.volume - 1.4 * t).abs() < 1e-15);
+        // walls (area 0.4 at z = 0.05) and bottom (area 1 at z = 0)
+        assert!((m.com - p(0.5, 0.5, 0.02 / 1.4)).norm() < 1e-12, "{}", m.com);
+    }
+
+    #[test]
+    fn a_solid_inside_a_solid_is_counted_once() {
+        let mut m = boxed(p(0.0, 0.0, 0.0), p(1.0, 1.0, 1.0), false);
+        m.append(&boxed(p(0.2, 0.3, 0.4), p(0.5, 0.6, 0.7), false));
+        let mp = mesh_mass(&m, &MassOptions::default()).unwrap();
+        assert_eq!(mp.nested(), 1);
+        assert!((mp.volume - 1.0).abs() < 1e-12);
+        assert!((mp.com - p(0.5, 0.5, 0.5)).norm() < 1e-12);
+        // side by side they are both counted
+        let mut m = boxed(p(0.0, 0.0, 0.0), p(1.0, 1.0, 1.0), false);
+        m.append(&boxed(p(1.5, 0.0, 0.0), p(2.0, 1.0, 1.0), false));
+        let mp = mesh_mass(&m, &MassOptions::default()).unwrap();
+        assert_eq!((mp.nested(), mp.count(ComponentKind::Solid)), (0, 2));
+        assert!((mp.volume - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_open_box_holding_a_cushion_is_a_container_not_a_block() {
+        // the unit box without its top with a small cube resting inside
+        let mut m = boxed(p(0.0, 0.0, 0.0), p(1.0, 1.0, 1.0), true);
+        let cushion = boxed(p(0.1, 0.1, 0.01), p(0.9, 0.9, 0.2), false);
+        m.append(&cushion);
+        let t = 0.01;
+        let mp = mesh_mass(&m, &MassOptions { shell_thickness: t }).unwrap();
+        assert_eq!((mp.count(ComponentKind::Shell), mp.count(ComponentKind::Solid)), (1, 1));
+        assert!((mp.volume - (5.0 * t + 0.8 * 0.8 * 0.19)).abs() < 1e-12, "{}", mp.volume);
+    }
+
+    #[test]
+    fn mass_properties_move_with_the_mesh() {
+        let mut m = boxed(p(0.0, 0.0, 0.0), p(0.4, 0.3, 0.9), true);
+        m.append(&boxed(p(0.0, 0.0, 0.0), p(0.05, 0.6, 0.02), false));
+        let X = Isometry3::new(nalgebra::Vector3::new(120.0, -40.0, 3.0), nalgebra::Vector3::new(0.3, -0.2, 1.1));
+        let a = mesh_mass(&m, &MassOptions::default()).unwrap();
+        let b = mesh_mass(&m.transformed(&X), &MassOptions::default()).unwrap();
+        let R = X.rotation.to_rotation_matrix();
+        assert!((a.volume - b.volume).abs() < 1e-12);
+        assert!((X * a.com - b.com).norm() < 1e-9);
+        assert!((R.matrix() * a.inertia * R.matrix().transpose() - b.inertia).norm() < 1e-9 * a.inertia.norm());
+    }
+}
