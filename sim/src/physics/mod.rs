@@ -3,6 +3,9 @@
 //! - `ffi` / [`bullet`]: the C++ shim (`sim/shim/`) over `btMultiBodyDynamicsWorld`
 //!   and its safe RAII wrapper [`World`]. Mechanism only: shapes, rigid bodies,
 //!   multibodies, motors, limits, friction, contacts, stepping.
+//! - [`mass`]: volume, centre of mass and inertia of a chair mesh without
+//!   trusting its winding (closed parts solid, nearly closed ones filled, open
+//!   ones shells), used by [`chair_body`].
 //!
 //! Precision: Debian's libbullet-dev installs both a single-precision build
 //! (`bullet.pc`, `libBulletDynamics.so`, symbols like `setDamping(float, float)`)
