@@ -13,17 +13,19 @@
 //!    consistently by walking shared edges ([`orient`]).
 //! 3. A *closed* component (every edge shared by exactly two of its faces) is
 //!    a solid: signed tetrahedra, with the sign that makes its volume
-//!    positive ([`moments`]). A closed component that encloses (almost) no
-//!    volume — less than 1e-9 of its area^1.5 — is treated as open.
+//!    positive ([`moments`]). A closed (or filled, below) component that
+//!    encloses (almost) no volume — less than 1e-9 of its area^1.5 — is a
+//!    shell instead.
 //! 4. An *open* component (boundary edges) that is otherwise a manifold and
 //!    *nearly closed* is *filled*: each hole (each edge-connected set of
 //!    boundary edges) is capped by a fan from the mean of its vertices, and
 //!    the capped surface is a solid as in 3. Nearly closed: the caps' area is
 //!    at most [`FILL_MAX_CAP_RATIO`] (2/3) of the component's own area (at
 //!    least 60 % of the closed surface is there: a leg tube without its end,
-//!    a box or an upholstered body without its bottom) and the filled volume
-//!    exceeds the shell's below. A box with one face missing gets exactly its
-//!    closed volume back.
+//!    a box or an upholstered body without its bottom), unless most of
+//!    another component lies inside the filled solid: then it is a container
+//!    (a bowl, the egg of an egg chair) and stays open. A box with one face
+//!    missing gets exactly its closed volume back.
 //! 5. Any other open component (a sheet, a dished seat, a shallow tray, or
 //!    one with edges of three or more of its faces, non-orientable) is a thin
 //!    shell of [`MassOptions::shell_thickness`] (default 10 mm): each triangle
@@ -160,11 +162,7 @@ pub fn mesh_mass(mesh: &TriMesh, options: &MassOptions) -> Result<MeshMass, Mass
                 m = m.negated();
                 surface.iter_mut().for_each(|tri| tri.swap(1, 2));
             }
-            let keep = match kind {
-                ComponentKind::Solid => m.volume > 1e-9 * area.powf(1.5),
-                _ => m.volume > shell.volume,
-            };
-            keep.then_some((kind, m, surface))
+            (m.volume > 1e-9 * area.powf(1.5)).then_some((kind, m, surface))
         });
         match solid {
             Some((kind, moments, surface)) => {
@@ -351,6 +349,29 @@ mod tests {
         assert!((m.volume - 1.4 * t).abs() < 1e-15);
         // walls (area 0.4 at z = 0.05) and bottom (area 1 at z = 0)
         assert!((m.com - p(0.5, 0.5, 0.02 / 1.4)).norm() < 1e-12, "{}", m.com);
+    }
+
+    #[test]
+    fn a_thin_tube_without_end_caps_is_filled_to_its_prism() {
+        // a 12-sided leg tube of radius 15 mm, 0.7 m long, sides only (as aws_ChairB_01's legs)
+        let (n, r, l) = (12u32, 0.015, 0.7);
+        let mut v = Vec::new();
+        for k in 0..n {
+            let a = k as f64 / n as f64 * std::f64::consts::TAU;
+            v.push(p(r * a.cos(), r * a.sin(), 0.0));
+            v.push(p(r * a.cos(), r * a.sin(), l));
+        }
+        let t: Vec<[u32; 3]> = (0..n)
+            .flat_map(|k| {
+                let (a, b, c, d) = (2 * k, 2 * k + 1, 2 * ((k + 1) % n), 2 * ((k + 1) % n) + 1);
+                [[a, c, d], [a, d, b]]
+            })
+            .collect();
+        let m = mesh_mass(&TriMesh::new(v, t), &MassOptions::default()).unwrap();
+        assert_eq!(m.count(ComponentKind::Filled), 1);
+        let prism = 0.5 * n as f64 * r * r * (std::f64::consts::TAU / n as f64).sin() * l;
+        assert!((m.volume - prism).abs() < 1e-12 * prism, "{} vs {prism}", m.volume);
+        assert!((m.com - p(0.0, 0.0, l / 2.0)).norm() < 1e-12);
     }
 
     #[test]
