@@ -31,7 +31,7 @@
 //!    shell of [`MassOptions::shell_thickness`] (default 10 mm): each triangle
 //!    a plate of `area × thickness` on the surface (its mid-surface), with
 //!    the triangle's area moments.
-//! 6. A component lying wholly inside a closed solid (all of up to
+//! 6. A component lying wholly inside a solid, closed or filled (all of up to
 //!    [`NEST_SAMPLES`] of its vertices have winding number > 1/2 with respect
 //!    to a larger solid) is material already counted: it is left out (union
 //!    semantics, so a solid inside a solid is not counted twice; a cavity
