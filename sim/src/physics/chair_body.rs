@@ -2,10 +2,10 @@
 //! chair's mass, centre of mass and inertia.
 //!
 //! A procedural chair (geometry::chair) is already a union of convex parts
-//! (cuboids, cylinders): those are the pieces. An arbitrary mesh is split by
-//! parry's V-HACD into convex hulls. Bullet wants the body frame I at the centre
-//! of mass along the principal axes, so the world inertia tensor is diagonalised
-//! and every piece is re-expressed in I.
+//! (cuboids, cylinders): those are the pieces. An arbitrary mesh is split into
+//! convex pieces that follow its surface ([`super::decompose`]). Bullet wants
+//! the body frame I at the centre of mass along the principal axes, so the world
+//! inertia tensor is diagonalised and every piece is re-expressed in I.
 #![allow(non_snake_case)]
 
 use super::bullet::Shape;
@@ -99,10 +99,9 @@ impl ChairBody {
         Ok(ChairBody { pieces, mass: mp.mass, inertia_diag, X_WI, support_I })
     }
 
-    /// Pieces from an arbitrary closed mesh by V-HACD (parry3d-f64); the mass
+    /// Pieces from an arbitrary mesh by [`super::decompose`]; the mass
     /// properties are those of the mesh itself (closed surface, uniform density).
     pub fn from_mesh(mesh: &TriMesh, mass: ChairMass) -> Result<ChairBody, ChairBodyError> {
-        use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
         if mesh.triangles.is_empty() || mesh.vertices.len() < 4 {
             return Err(ChairBodyError::BadMesh("fewer than 4 vertices or no triangles".into()));
         }
@@ -113,17 +112,13 @@ impl ChairBody {
         let density = density_for(mass, volume)?;
         let total = density * volume;
         let (X_WI, inertia_diag) = principal_frame(com, &(inertia_unit * density));
-        let params = VHACDParameters { resolution: 64, concavity: 0.005, max_convex_hulls: 32, ..Default::default() };
-        let decomp = VHACD::decompose(&params, &mesh.vertices, &mesh.triangles, false);
-        let hulls = decomp.compute_convex_hulls(4);
+        let decomp = super::decompose::decompose(mesh, &super::decompose::DecomposeOptions::default())
+            .map_err(|e| ChairBodyError::BadMesh(e.to_string()))?;
         let X_IW = X_WI.inverse();
         let mut pieces = Vec::new();
         let mut support_I = Vec::new();
-        for (points, _) in hulls {
-            if points.len() < 4 {
-                continue;
-            }
-            let pts: Vec<Point3<f64>> = points.iter().map(|p| X_IW * p).collect();
+        for piece in decomp.pieces {
+            let pts: Vec<Point3<f64>> = piece.points.iter().map(|p| X_IW * p).collect();
             support_I.extend(pts.iter().copied());
             pieces.push((Shape::ConvexHull { points: pts }, Isometry3::identity()));
         }

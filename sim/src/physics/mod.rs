@@ -23,6 +23,8 @@ pub mod mount;
 pub mod ur10;
 pub mod urdf_arm;
 pub mod chair_body;
+pub mod decompose;
+pub mod fidelity;
 pub mod verdict;
 pub mod lift;
 pub mod arm_lift;
