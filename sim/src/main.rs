@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cmd_bench;
+mod cmd_body;
 mod cmd_chair;
 mod cmd_episode;
 mod cmd_physics_bench;
@@ -33,6 +34,8 @@ enum Command {
     Episode(cmd_episode::Args),
     /// The lift benchmark: an episode per chair (procedural of every kind, plus a mesh directory), rows and a summary.
     Bench(cmd_bench::Args),
+    /// The chair's physics body (convex pieces) against its mesh: fidelity figures, build time, --png picture, --mesh-dir table.
+    Body(cmd_body::Args),
 }
 
 /// Commands whose success is not just "no error" (an episode that did not lift exits 1).
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Chair(args) => cmd_chair::run(args),
         Command::Render(args) => cmd_render::run(args),
         Command::PhysicsBench(args) => cmd_physics_bench::run(args),
+        Command::Body(args) => cmd_body::run(args),
         // exit codes of its own: 0 lifted / done, 1 episode failed, 2 error
         Command::Run(args) => return cmd_run::main(args),
         Command::Episode(args) => return exit(cmd_episode::run(args)),
