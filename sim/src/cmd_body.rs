@@ -62,7 +62,21 @@ struct Drop {
 fn drop_test(mesh: &TriMesh, d: &Decomposition) -> Result<Drop> {
     use sim::physics::chair_body::{ChairBody, ChairMass};
     use sim::physics::{Shape, World};
-    let mut body = ChairBody::from_mesh(mesh, ChairMass::Total(6.0))?;
+    // the episode's mass properties; for a mesh the physics refuses them for,
+    // a 6 kg box of the mesh's bounding box (the step cost is what is measured)
+    let mut body = ChairBody::from_mesh(mesh, ChairMass::Total(6.0)).unwrap_or_else(|e| {
+        eprintln!("drop test: {e}; the body gets the inertia of a 6 kg box instead");
+        let (lo, hi) = mesh.aabb();
+        let s = hi - lo;
+        let m = 6.0;
+        ChairBody {
+            pieces: Vec::new(),
+            mass: m,
+            inertia_diag: nalgebra::Vector3::new(s.y * s.y + s.z * s.z, s.x * s.x + s.z * s.z, s.x * s.x + s.y * s.y) * (m / 12.0),
+            X_WI: nalgebra::Isometry3::translation((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, (lo.z + hi.z) / 2.0),
+            support_I: Vec::new(),
+        }
+    });
     // the pieces measured here (from_mesh builds the faithful ones; --before's differ)
     let X_IW = body.X_WI.inverse();
     body.pieces = d.pieces.iter().map(|p| (Shape::ConvexHull { points: p.points.iter().map(|q| X_IW * q).collect() }, nalgebra::Isometry3::identity())).collect();
@@ -316,7 +330,8 @@ fn glyph(c: char) -> [u8; 5] {
         '/' => [1, 1, 2, 4, 4],
         '(' => [1, 2, 2, 2, 1],
         ')' => [4, 2, 2, 2, 4],
-        '-' | '_' => [0, 0, 7, 0, 0],
+        '-' => [0, 0, 7, 0, 0],
+        '_' => [0, 0, 0, 0, 7],
         _ => [0; 5],
     }
 }

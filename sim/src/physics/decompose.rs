@@ -234,6 +234,10 @@ fn decompose_part(part: &TriMesh, k: u32, opts: &DecomposeOptions) -> Vec<Piece>
     surface_prisms(part, opts).into_iter().map(|points| Piece { points, kind: PieceKind::Prism, part: k }).collect()
 }
 
+/// A patch's outline counts as convex while its planar hull is at most this
+/// much larger than the patch (the extra is where the prism would add material).
+pub const PATCH_CONVEX_SLACK: f64 = 1.01;
+
 /// Parts of at most this many triangles go to prisms without trying V-HACD.
 pub const VHACD_MIN_TRIANGLES: usize = 24;
 
@@ -468,7 +472,7 @@ pub fn surface_prisms(part: &TriMesh, opts: &DecomposeOptions) -> Vec<Vec<Point3
                     let mut cand = verts.clone();
                     cand.extend(ut.iter().copied().filter(|v| !verts.contains(v)));
                     let cand_area = area + part.triangle_area(u as usize);
-                    if planar_hull_area(&part.vertices, &cand, &n) > cand_area * 1.01 + 1e-12 {
+                    if planar_hull_area(&part.vertices, &cand, &n) > cand_area * PATCH_CONVEX_SLACK + 1e-12 {
                         continue;
                     }
                     used[u as usize] = true;
