@@ -7,11 +7,13 @@
 //!
 //! 1. [`PieceKind::PartHull`]: the part's convex hull (a leg, a board, a
 //!    polygonal cylinder: exact);
-//! 2. [`PieceKind::Vhacd`]: parry's V-HACD on that part alone, with the hulls
-//!    rebuilt from the part's own triangles clipped to each voxel cluster
-//!    (`compute_exact_convex_hulls`), so a piece's faces lie on the mesh where
-//!    the mesh has material; the voxel grid is relative to the part's box, so a
-//!    thin part gets fine voxels;
+//! 2. [`PieceKind::Vhacd`]: parry's V-HACD on that part alone (closed parts
+//!    of more than [`VHACD_MIN_TRIANGLES`] triangles: an open part has no
+//!    inside to voxelise), with the hulls rebuilt from the part's own triangles
+//!    clipped to each voxel cluster (`compute_exact_convex_hulls`), so a
+//!    piece's faces lie on the mesh where the mesh has material. The grid is
+//!    relative to the part's box (a thin part gets fine voxels), at most 64
+//!    voxels along it, then 128 if that is not faithful;
 //! 3. [`PieceKind::Prism`]: thin convex prisms over the part's surface, one per
 //!    patch of nearly coplanar triangles whose outline is convex, extruded
 //!    ±[`DecomposeOptions::prism_half_thickness`] along the patch normal. They
@@ -74,7 +76,8 @@ pub struct DecomposeOptions {
     /// Share of exposed surface samples that must be within the tolerance.
     pub accept_share: f64,
     /// At most this many V-HACD voxels along the longest side of a part's box
-    /// (fewer for a small part: voxels of half the tolerance).
+    /// (fewer for a small part: voxels of half the tolerance). A part is tried
+    /// at half of it first, then at it.
     pub vhacd_resolution: u32,
     /// At most this many V-HACD hulls per part.
     pub vhacd_max_hulls: u32,
@@ -101,7 +104,7 @@ impl Default for DecomposeOptions {
         DecomposeOptions {
             tolerance: 0.004,
             accept_share: 0.97,
-            vhacd_resolution: 64,
+            vhacd_resolution: 128,
             vhacd_max_hulls: 64,
             vhacd_concavity: 0.0001,
             prism_half_thickness: 0.002,
@@ -179,8 +182,8 @@ fn check_options(o: &DecomposeOptions) -> Result<(), DecomposeError> {
     if !(o.patch_flatness >= 0.0 && o.patch_angle_deg >= 0.0 && o.patch_angle_deg < 90.0 && o.patch_max_triangles >= 1) {
         return bad("patch flatness >= 0, angle in [0, 90) deg and at least one triangle per patch".into());
     }
-    if o.vhacd_resolution < 8 || o.vhacd_resolution > 512 || o.vhacd_max_hulls == 0 || !(o.vhacd_concavity > 0.0 && o.vhacd_concavity < 1.0) {
-        return bad(format!("V-HACD resolution {} must be 8..=512, max hulls >= 1, concavity in (0, 1)", o.vhacd_resolution));
+    if o.vhacd_resolution < 16 || o.vhacd_resolution > 512 || o.vhacd_max_hulls == 0 || !(o.vhacd_concavity > 0.0 && o.vhacd_concavity < 1.0) {
+        return bad(format!("V-HACD resolution {} must be 16..=512, max hulls >= 1, concavity in (0, 1)", o.vhacd_resolution));
     }
     if !(o.probe_density > 0.0 && o.probe_density.is_finite()) {
         return bad(format!("probe density {} must be positive", o.probe_density));
@@ -224,9 +227,13 @@ fn decompose_part(part: &TriMesh, k: u32, opts: &DecomposeOptions) -> Vec<Piece>
         // (an open part has no inside to voxelise; a part of few triangles has
         // no more prisms than V-HACD would give hulls)
         if part.triangles.len() > VHACD_MIN_TRIANGLES && is_closed(part) {
-            let hulls = vhacd_part(part, opts);
-            if !hulls.is_empty() && faithful_to(&hulls, part, surface, opts, &mut rng) {
-                return hulls.into_iter().map(|points| Piece { points, kind: PieceKind::Vhacd, part: k }).collect();
+            // at the coarser grid first, then twice as fine (a closed part that
+            // fails both becomes a hollow shell of prisms: solid is better)
+            for resolution in [opts.vhacd_resolution / 2, opts.vhacd_resolution] {
+                let hulls = vhacd_part(part, resolution, opts);
+                if !hulls.is_empty() && faithful_to(&hulls, part, surface, opts, &mut rng) {
+                    return hulls.into_iter().map(|points| Piece { points, kind: PieceKind::Vhacd, part: k }).collect();
+                }
             }
         }
     }
@@ -285,12 +292,12 @@ fn geometry_aabb(points: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
     (lo, hi)
 }
 
-fn vhacd_part(part: &TriMesh, opts: &DecomposeOptions) -> Vec<Vec<Point3<f64>>> {
+fn vhacd_part(part: &TriMesh, max_resolution: u32, opts: &DecomposeOptions) -> Vec<Vec<Point3<f64>>> {
     use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
     // voxels of about half the tolerance, at most the resolution option
     let (lo, hi) = part.aabb();
     let longest = (hi - lo).max();
-    let resolution = ((longest / (0.5 * opts.tolerance)).ceil() as u32).clamp(16, opts.vhacd_resolution);
+    let resolution = ((longest / (0.5 * opts.tolerance)).ceil() as u32).clamp(16.min(max_resolution), max_resolution);
     let params = VHACDParameters {
         resolution,
         concavity: opts.vhacd_concavity,
