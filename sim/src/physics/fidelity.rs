@@ -102,7 +102,7 @@ pub fn measure(mesh: &TriMesh, hulls: &[Vec<Point3<f64>>], opts: &FidelityOption
 
     // mesh -> body
     let mesh_pts: Vec<Point3<f64>> = (0..opts.mesh_samples).map(|_| sampler.sample(&mut rng).1).collect();
-    let d_mesh: Vec<f64> = mesh_pts.par_iter().map(|p| union.distance_to_local_point(p, true)).collect();
+    let d_mesh: Vec<f64> = mesh_pts.par_iter().map(|p| union.distance_to_local_point(p, true).max(0.0)).collect();
 
     // body -> mesh
     let surfaces: Vec<HullSurface> = hulls.iter().map(|h| hull_surface(h)).collect();
@@ -112,7 +112,7 @@ pub fn measure(mesh: &TriMesh, hulls: &[Vec<Point3<f64>>], opts: &FidelityOption
     }
     let d_body: Vec<(f64, bool)> = body
         .par_iter()
-        .map(|s| (surface.distance_to_local_point(&s.point, false), is_exposed(s, &union)))
+        .map(|s| (surface.distance_to_local_point(&s.point, false).max(0.0), is_exposed(s, &union)))
         .collect();
     let all: Vec<f64> = d_body.iter().map(|d| d.0).collect();
     let exposed: Vec<f64> = d_body.iter().filter(|d| d.1).map(|d| d.0).collect();
