@@ -27,6 +27,8 @@ pub mod ur10;
 pub mod urdf_arm;
 pub mod chair_body;
 pub mod mass;
+pub mod decompose;
+pub mod fidelity;
 pub mod verdict;
 pub mod lift;
 pub mod arm_lift;
