@@ -6,9 +6,12 @@
 //! * [`reach`]: dual-grasp reachability with a status per grasp and Q_reach.
 //! * [`plan`]: dual-arm approach / close / lift trajectories for the stream core
 //!   (crate `stream-core`, `no_std`, the embedded interpolator).
+//! * [`attempt`]: closed-loop execution with retries (grasp and lift-off
+//!   checks, the attempt state machine) shared by every driver.
 //! * [`bus`]: `chairlift-control run`, the thin LCM layer around plan and stream.
 #![allow(non_snake_case)]
 
+pub mod attempt;
 pub mod bench;
 pub mod bus;
 pub mod cell;

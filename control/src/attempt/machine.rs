@@ -1,0 +1,224 @@
+//! The attempt state machine: which trajectory to stream next, given what the
+//! cell reported at the end of the last one.
+//!
+//! ```text
+//!  begin(grasp k) ─▶ reach ──grasp check ok──▶ liftoff ──lift-off ok──▶ lift ─▶ Lifted
+//!                      │ fails                   │ fails
+//!                      ▼                         ▼
+//!                   release ◀──────────────── set_down
+//!                      │
+//!                      ▼
+//!       Replan (next ranked grasp, from the measured joints) or GaveUp
+//! ```
+//!
+//! Drivers (the in-process episode, the controller node on the bus) stream the
+//! trajectory of each [`Step::Stream`], observe the cell when it ends, and call
+//! [`Attempts::phase_done`]; on [`Step::Replan`] they plan the next ranked grasp
+//! from where the arms are and call [`Attempts::begin`] again.
+
+use super::checks::{check_grasp, check_liftoff, AttemptEnd, CheckParams, GripperObs, Observation};
+use super::phases::{self, arm_of_grasp, Phase, PlanKnots};
+use crate::kinematics::Joints;
+use crate::plan::{DualPlan, DualTrajectory};
+
+/// One executed grasp.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AttemptRecord {
+    /// 1, 2, 3.
+    pub number: usize,
+    /// Rank of the grasp in the ranked list.
+    pub rank: usize,
+    /// Expected openings from the contacts on the reconstruction (m, arm a, b).
+    pub expected_width: [f64; 2],
+    /// What the grippers reported after closing and at the lift-off check.
+    pub at_grasp: Option<[GripperObs; 2]>,
+    pub at_liftoff: Option<[GripperObs; 2]>,
+    /// How far each measured TCP rose at the lift-off check (m, arm a, b).
+    pub rise: Option<[f64; 2]>,
+    pub end: Option<AttemptEnd>,
+    /// `end`'s reason ("" while running).
+    pub reason: String,
+}
+
+/// What the driver does next.
+#[derive(Debug, Clone)]
+pub enum Step {
+    /// Stream this trajectory (from rest at the last setpoint to rest).
+    Stream { phase: Phase, trajectory: Box<DualTrajectory> },
+    /// The attempt failed and the arms are back at its pre-grasp: plan the next
+    /// ranked grasp after `after_rank` from `q`, then [`Attempts::begin`].
+    Replan { after_rank: usize, q: [Joints; 2] },
+    /// Both checks passed and the whole lift was streamed: hold and judge.
+    Lifted,
+    /// No attempt left (or none could be built): the episode ends with `reason`.
+    GaveUp { reason: String },
+}
+
+struct Current {
+    plan: Box<DualTrajectory>,
+    knots: PlanKnots,
+    phase: Phase,
+    at_grasp: Option<Observation>,
+    pending: Option<AttemptEnd>,
+}
+
+/// See the module docs.
+pub struct Attempts {
+    params: CheckParams,
+    records: Vec<AttemptRecord>,
+    current: Option<Current>,
+}
+
+impl Attempts {
+    pub fn new(params: CheckParams) -> Self {
+        Attempts { params, records: Vec::new(), current: None }
+    }
+
+    pub fn params(&self) -> &CheckParams {
+        &self.params
+    }
+
+    pub fn records(&self) -> &[AttemptRecord] {
+        &self.records
+    }
+
+    pub fn into_records(self) -> Vec<AttemptRecord> {
+        self.records
+    }
+
+    /// The phase being streamed.
+    pub fn phase(&self) -> Option<Phase> {
+        self.current.as_ref().map(|c| c.phase)
+    }
+
+    /// Whether another grasp may be executed.
+    pub fn can_begin(&self) -> bool {
+        self.records.len() < self.params.max_attempts
+    }
+
+    /// Start executing grasp `rank` with its plan; `expected_by_grasp`: the
+    /// expected openings of the dual grasp's two grasps (in its own order; the
+    /// plan's arm assignment puts them in cell order).
+    pub fn begin(&mut self, rank: usize, plan: &DualPlan, expected_by_grasp: [f64; 2]) -> Step {
+        if !self.can_begin() {
+            return self.give_up(&format!("{} attempts used", self.params.max_attempts));
+        }
+        let (Some(knots), Some(arm)) = (PlanKnots::of(plan, &self.params), arm_of_grasp(plan)) else {
+            return self.give_up(&format!("grasp {rank}: the plan carries no approach and lift path"));
+        };
+        let mut expected = [0.0; 2];
+        for gi in 0..2 {
+            expected[arm[gi]] = expected_by_grasp[gi];
+        }
+        self.records.push(AttemptRecord {
+            number: self.records.len() + 1,
+            rank,
+            expected_width: expected,
+            at_grasp: None,
+            at_liftoff: None,
+            rise: None,
+            end: None,
+            reason: String::new(),
+        });
+        let trajectory = Box::new(phases::reach(&plan.trajectory));
+        self.current = Some(Current { plan: plan.trajectory.clone(), knots, phase: Phase::Reach, at_grasp: None, pending: None });
+        Step::Stream { phase: Phase::Reach, trajectory }
+    }
+
+    /// The driver found no further grasp that plans (`reason`): the episode ends.
+    pub fn give_up(&mut self, reason: &str) -> Step {
+        self.current = None;
+        let mut why = self.summary();
+        if !why.is_empty() {
+            why.push_str("; ");
+        }
+        why.push_str(reason);
+        Step::GaveUp { reason: why }
+    }
+
+    /// "attempt 1 (grasp 0): gripper a closed on nothing; attempt 2 (grasp 3): lift-off checked, lifted".
+    pub fn summary(&self) -> String {
+        self.records.iter().filter(|r| r.end.is_some()).map(|r| format!("attempt {} (grasp {}): {}", r.number, r.rank, r.reason)).collect::<Vec<_>>().join("; ")
+    }
+
+    fn end_attempt(&mut self, end: AttemptEnd) {
+        if let Some(r) = self.records.last_mut() {
+            r.reason = end.reason();
+            r.end = Some(end);
+        }
+    }
+
+    fn stream(&mut self, phase: Phase, t: Result<DualTrajectory, stream_core::CoreError>) -> Step {
+        match t {
+            Ok(t) => {
+                if let Some(c) = &mut self.current {
+                    c.phase = phase;
+                }
+                Step::Stream { phase, trajectory: Box::new(t) }
+            }
+            Err(e) => self.give_up(&format!("the stream core refused the {phase:?} trajectory: {e:?}")),
+        }
+    }
+
+    /// The trajectory of the current phase was streamed and `obs` is what the
+    /// cell reports now.
+    pub fn phase_done(&mut self, obs: &Observation) -> Step {
+        let Some(c) = self.current.as_mut() else { return self.give_up("no attempt running") };
+        let p = self.params;
+        match c.phase {
+            Phase::Reach => {
+                let expected = self.records.last().map_or([0.0; 2], |r| r.expected_width);
+                if let Some(r) = self.records.last_mut() {
+                    r.at_grasp = Some(obs.grippers);
+                }
+                match check_grasp(&obs.grippers, &expected, &p) {
+                    Ok(()) => {
+                        c.at_grasp = Some(*obs);
+                        let t = phases::liftoff(&c.plan, &c.knots, &p);
+                        self.stream(Phase::Liftoff, t)
+                    }
+                    Err(end) => {
+                        c.pending = Some(end);
+                        let t = phases::release(&c.plan, &c.knots, &p);
+                        self.stream(Phase::Release, t)
+                    }
+                }
+            }
+            Phase::Liftoff => {
+                let before = c.at_grasp.unwrap_or(*obs);
+                let checked = check_liftoff(&before, obs, &p);
+                if let Some(r) = self.records.last_mut() {
+                    r.at_liftoff = Some(obs.grippers);
+                    r.rise = Some(super::checks::tcp_rise(&before, obs));
+                }
+                match checked {
+                    Ok(_) => {
+                        let t = phases::lift(&c.plan, &c.knots);
+                        self.stream(Phase::Lift, t)
+                    }
+                    Err(end) => {
+                        c.pending = Some(end);
+                        let t = phases::set_down(&c.plan, &c.knots, &p);
+                        self.stream(Phase::SetDown, t)
+                    }
+                }
+            }
+            Phase::Lift => {
+                self.current = None;
+                self.end_attempt(AttemptEnd::Lifted);
+                Step::Lifted
+            }
+            Phase::Release | Phase::SetDown => {
+                let end = c.pending.take().unwrap_or(AttemptEnd::NotPlanned { reason: "released without a reason".into() });
+                self.current = None;
+                self.end_attempt(end);
+                let after_rank = self.records.last().map_or(0, |r| r.rank);
+                if self.can_begin() {
+                    Step::Replan { after_rank, q: obs.q }
+                } else {
+                    self.give_up(&format!("{} attempts used", p.max_attempts))
+                }
+            }
+        }
+    }
+}
