@@ -1,6 +1,7 @@
 //! `chairlift-sim bench --chairs procedural:N [--mesh-dir D] --db DB [--seed S] [--json]`:
 //! one episode per chair (N procedural chairs of every kind, then every mesh in
-//! D), one row each (chair, chosen template, detected, reachable, lifted, reason,
+//! D), one row each (chair, chosen template, detected, reachable, lifted, the
+//! attempts (executed grasps: rank and how each ended; every record in the JSON), reason,
 //! seconds per stage) and a summary (success rate overall and per kind, median
 //! detection latency). Without `--json` the table is printed as Markdown, the
 //! form the README shows. A progress bar on a terminal.
@@ -42,19 +43,20 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 
 pub fn markdown(r: &BenchReport) -> String {
     let mut s = String::new();
-    s.push_str("| chair | template | surface fit (mm) | detected | reachable | lifted | reason | detect+plan (s) | episode (s) |\n");
-    s.push_str("|---|---|---:|:-:|:-:|:-:|---|---:|---:|\n");
+    s.push_str("| chair | template | surface fit (mm) | detected | reachable | lifted | attempts | reason | detect+plan (s) | episode (s) |\n");
+    s.push_str("|---|---|---:|:-:|:-:|:-:|---|---|---:|---:|\n");
     let yn = |b: bool| if b { "yes" } else { "no" };
     for row in &r.rows {
         let chair = std::path::Path::new(&row.chair).file_name().map_or(row.chair.clone(), |f| f.to_string_lossy().into_owned());
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} |\n",
             chair,
             row.template.as_deref().unwrap_or("-"),
             opt(row.fit_surface.map(|f| f * 1000.0), 1),
             yn(row.detected),
             yn(row.reachable),
             yn(row.lifted),
+            row.attempts_cell(),
             if row.lifted { String::new() } else { row.reason.replace('|', "/") },
             opt(row.seconds.detection, 2),
             row.seconds.total,
@@ -117,10 +119,16 @@ mod tests {
     use super::*;
     use sim::episode::bench::{summarise, BenchRow};
     use sim::episode::StageSeconds;
+    use control::attempt::{AttemptEnd, AttemptRecord};
+    use control::cell::ArmId;
 
     /// The table's fit column is the surface fit detect's refusal check uses, not
     /// the mean over every template point (hidden parts included); the JSON row
     /// keeps both keys.
+    fn attempt(number: usize, rank: usize, end: AttemptEnd) -> AttemptRecord {
+        AttemptRecord { number, rank, expected_width: [0.03; 2], at_grasp: None, at_liftoff: None, rise: None, reason: end.reason(), end: Some(end) }
+    }
+
     #[test]
     fn table_prints_the_surface_fit_and_json_keeps_both_fits() {
         let row = BenchRow {
@@ -138,14 +146,18 @@ mod tests {
             lift_height: 0.2,
             tilt_deg: 3.0,
             seconds: StageSeconds { detection: Some(0.5), total: 20.0, ..Default::default() },
+            attempts: vec![attempt(1, 0, AttemptEnd::ClosedOnNothing { arm: ArmId::B, width: 0.0 }), attempt(2, 3, AttemptEnd::Lifted)],
         };
         let summary = summarise(std::slice::from_ref(&row));
         let report = BenchReport { rows: vec![row], summary };
         let md = markdown(&report);
         assert!(md.starts_with("| chair | template | surface fit (mm) |"), "{md}");
         assert!(md.contains("| desk:1009 | desk:0 | 7.1 |") && !md.contains("21.3"), "{md}");
+        assert!(md.contains("| yes | 2: g0 b on air, g3 lifted |"), "the attempts column: {md}");
         let json = serde_json::to_value(&report).unwrap();
         assert_eq!(json["rows"][0]["fit"], 0.0213);
         assert_eq!(json["rows"][0]["fit_surface"], 0.0071);
+        assert_eq!(json["rows"][0]["attempts"][0]["end"]["kind"], "closed_on_nothing");
+        assert_eq!(json["rows"][0]["attempts"][1]["rank"], 3);
     }
 }

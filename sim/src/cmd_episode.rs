@@ -95,11 +95,16 @@ fn write_pictures(dir: &Path, chair: &WorldChair, templates: &[grasping::databas
     Ok(())
 }
 
+/// "; attempt 1 (grasp 0): gripper a closed on nothing (width 0.0 mm); attempt 2 ..."
+fn attempts(r: &sim::episode::EpisodeReport) -> String {
+    r.attempts.iter().map(|a| format!("; attempt {} (grasp {}): {}", a.number, a.rank, a.reason)).collect()
+}
+
 fn line(r: &sim::episode::EpisodeReport) -> String {
     let s = &r.seconds;
     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
     format!(
-        "{}: {} (template {}, {} grasps, {} reachable); sense {} s, segment {} s, detect {} s, plan {} s, execute {} s; lift height {:.3} m, tilt {:.1} deg{}",
+        "{}: {} (template {}, {} grasps, {} reachable); sense {} s, segment {} s, detect {} s, plan {} s, execute {} s; lift height {:.3} m, tilt {:.1} deg{}{}",
         r.chair,
         if r.lifted { "LIFTED".to_string() } else { format!("not lifted — {}", r.reason) },
         r.template.as_deref().unwrap_or("-"),
@@ -113,6 +118,7 @@ fn line(r: &sim::episode::EpisodeReport) -> String {
         r.lift_height,
         r.tilt_deg,
         r.real_time_factor.map_or(String::new(), |x| format!(", physics {x:.1}x real time")),
+        attempts(r),
     )
 }
 

@@ -7,7 +7,8 @@
 //!   point stayed ≥ 0.1 m up through the hold and it tilted < 30°.
 //! - The same plan pipeline with both grasps pulled 0.12 m back along their
 //!   approach axes (the pads close in the air in front of the parts) does not lift
-//!   it: the verdict names the height.
+//!   it: the grasp check finds a gripper closed on nothing, and with no other
+//!   grasp to try the execution gives up without lifting.
 //! - Expected failure is data: with no template the episode ends at `detect`
 //!   with the reason, after sensing and segmenting, without executing anything.
 #![allow(non_snake_case)]
@@ -17,7 +18,8 @@ use control::plan::plan_dual;
 use geometry::chair::ChairKind;
 use geometry::ChairSpec;
 use nalgebra::{Isometry3, Translation3};
-use sim::episode::execute::execute;
+use control::attempt::{AttemptEnd, CheckParams};
+use sim::episode::execute::{execute, Candidate};
 use sim::episode::{run_episode, ChairSource, EpisodeConfig, WorldChair};
 
 fn chair(spec: &str) -> WorldChair {
@@ -55,11 +57,14 @@ fn an_unseen_dining_chair_is_lifted_and_the_same_grasps_in_the_air_are_not() {
     let back = Isometry3::from(Translation3::new(0.0, 0.0, -0.12));
     let X_WT = [g.grasp.arms[0].X_WG * back, g.grasp.arms[1].X_WG * back];
     let plan = plan_dual(&ArmScene::ur10_cell(None), &X_WT, g.arms(), &cfg.plan).expect("the pulled-back grasps are reachable");
-    let air = execute(&dining.body, &plan, &cfg.physics, cfg.hold_s, &cfg.verdict).unwrap();
+    let first = Candidate { rank: 0, plan, expected_width: sim::episode::runner::expected_widths(g) };
+    let (air, _) = execute(&dining.body, first, |_, _| Err("no other grasp".into()), &cfg.physics, cfg.hold_s, &cfg.verdict, &CheckParams::default()).unwrap();
     assert!(!air.verdict.lifted, "{:?}", air.verdict);
     assert!(air.verdict.lift_height < 0.02, "the chair stayed on the floor: {:?}", air.verdict);
-    assert!(air.verdict.reason.contains("lowest point"), "{}", air.verdict.reason);
     assert_eq!(air.phases.grasped, None, "the grippers closed on nothing");
+    assert_eq!(air.attempts.len(), 1);
+    assert!(matches!(air.attempts[0].end, Some(AttemptEnd::ClosedOnNothing { .. })), "{:?}", air.attempts);
+    assert!(air.gave_up.as_deref().is_some_and(|r| r.contains("closed on nothing") && r.contains("no other grasp")), "{:?}", air.gave_up);
 }
 
 #[test]

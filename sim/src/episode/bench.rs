@@ -63,9 +63,20 @@ pub struct BenchRow {
     pub lift_height: f64,
     pub tilt_deg: f64,
     pub seconds: StageSeconds,
+    /// Every executed grasp and why it ended.
+    pub attempts: Vec<control::attempt::AttemptRecord>,
 }
 
 impl BenchRow {
+    /// The attempts for a table cell: "2: g0 a on air, g3 lifted" ("-" when none ran).
+    pub fn attempts_cell(&self) -> String {
+        if self.attempts.is_empty() {
+            return "-".into();
+        }
+        let each: Vec<String> = self.attempts.iter().map(|a| format!("g{} {}", a.rank, a.end.as_ref().map_or("running".into(), |e| e.short()))).collect();
+        format!("{}: {}", self.attempts.len(), each.join(", "))
+    }
+
     pub fn from_report(r: &EpisodeReport) -> BenchRow {
         BenchRow {
             chair: r.chair.clone(),
@@ -82,6 +93,7 @@ impl BenchRow {
             lift_height: r.lift_height,
             tilt_deg: r.tilt_deg,
             seconds: r.seconds,
+            attempts: r.attempts.clone(),
         }
     }
 }

@@ -1,30 +1,38 @@
-//! Stage `execute`: stream a dual-arm plan into the Bullet cell as the controller
-//! process does, then hold and judge.
+//! Stage `execute`: stream ranked grasps into the Bullet cell as the controller
+//! process does, with the closed-loop checks and retries of
+//! [`control::attempt`], then hold and judge.
 //!
-//! The controller's stream core ([`stream_core::Streamer`]) turns the plan into
-//! fixed-rate setpoints (the plan's rate, 500 Hz by default); each setpoint becomes
-//! both arms' servo targets for `period / dt` physics steps; the trajectory's
-//! gripper event closes the grippers with the controller's speed and force
-//! (`control::bus::translate::{CLOSE_SPEED, CLOSE_FORCE}`). After the goal the cell
-//! holds the last setpoint for `hold_s` of simulated time, then the verdict is
-//! taken over the last `verdict.hold_seconds`.
+//! The controller's stream core ([`stream_core::Streamer`]) turns each phase
+//! trajectory the attempt machine hands out (reach, lift-off, lift, release,
+//! set down) into fixed-rate setpoints (the plan's rate, 500 Hz by default);
+//! each setpoint becomes both arms' servo targets for `period / dt` physics
+//! steps; a trajectory's gripper events close or open the grippers with the
+//! controller's speed and force (`control::bus::translate::{CLOSE_SPEED,
+//! CLOSE_FORCE}`). At the end of every phase the machine gets what the cell
+//! reports — gripper states and joint states, as real hardware would, never the
+//! chair's pose — and says what comes next; on a retry the next ranked grasp is
+//! planned from the measured joints (the `next` callback). After a lift that
+//! passed its lift-off check the cell holds the last setpoint for `hold_s` of
+//! simulated time, then the verdict is taken over the last
+//! `verdict.hold_seconds` of the final attempt.
 
 #![allow(non_snake_case)]
 
 use std::time::Instant;
 
+use control::attempt::{AttemptRecord, Attempts, CheckParams, GripperObs, Observation, Phase, Step};
 use control::bus::translate::{CLOSE_FORCE, CLOSE_SPEED};
-use control::plan::DualPlan;
+use control::plan::{DualPlan, DualTrajectory};
 use serde::Serialize;
 use stream_core::{Event, StreamState, Streamer};
 
 use crate::physics::bullet::PhysicsError;
-use crate::physics::cell::{GripperAction, RobotCell};
+use crate::physics::cell::{GripperAction, GripperReading, Joints, RobotCell};
 use crate::physics::chair_body::ChairBody;
 use crate::physics::lift::LiftConfig;
 use crate::physics::verdict::{Verdict, VerdictParams};
 
-/// Simulated time at which each phase began (s from the start of the stream).
+/// Simulated time at which each phase of the last attempt began (s from the start of the stream).
 #[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
 pub struct PhaseTimes {
     pub approach: f64,
@@ -44,6 +52,11 @@ pub struct PhaseTimes {
 pub struct Execution {
     pub verdict: Verdict,
     pub phases: PhaseTimes,
+    /// Every executed grasp and why it ended.
+    pub attempts: Vec<AttemptRecord>,
+    /// The attempt machine gave up (no attempt passed its checks): why. The
+    /// verdict is then taken without a hold.
+    pub gave_up: Option<String>,
     pub wall_seconds: f64,
     /// Chair pose and TCP poses at the end (for pictures).
     pub X_WC_end: nalgebra::Isometry3<f64>,
@@ -56,23 +69,55 @@ impl Execution {
     pub fn real_time_factor(&self) -> f64 {
         self.phases.end / self.wall_seconds.max(1e-9)
     }
+
+    /// Rank of the last executed grasp.
+    pub fn rank(&self) -> Option<usize> {
+        self.attempts.last().map(|a| a.rank)
+    }
 }
 
-/// Run `plan` on `chair` in a fresh cell. `hold_s`: simulated time after the goal.
-pub fn execute(chair: &ChairBody, plan: &DualPlan, physics: &LiftConfig, hold_s: f64, verdict: &VerdictParams) -> Result<Execution, PhysicsError> {
-    let wall = Instant::now();
-    let mut cell = RobotCell::new(chair, plan.home, physics)?;
-    let trajectory = (*plan.trajectory).clone();
+/// A ranked grasp ready to execute: its rank, its plan (from where the arms
+/// are) and the expected openings of its two grasps (dual-grasp order).
+pub struct Candidate {
+    pub rank: usize,
+    pub plan: DualPlan,
+    pub expected_width: [f64; 2],
+}
+
+/// The gripper reading as the attempt machine takes it.
+pub fn gripper_obs(r: &GripperReading) -> GripperObs {
+    GripperObs { width: r.width, moving: r.moving, object_detected: r.object_detected }
+}
+
+/// What the cell reports now: both grippers and both arms' joint angles.
+pub fn observe(cell: &RobotCell) -> Result<Observation, PhysicsError> {
+    let (ja, jb) = (cell.joint_state(0)?, cell.joint_state(1)?);
+    Ok(Observation {
+        grippers: [gripper_obs(&cell.gripper_state(0)?), gripper_obs(&cell.gripper_state(1)?)],
+        q: [ja.position, jb.position],
+    })
+}
+
+/// Stream one phase trajectory into the cell (grippers on its events),
+/// recording the phase times; returns the last setpoint's joints.
+pub fn stream_phase(cell: &mut RobotCell, trajectory: DualTrajectory, physics: &LiftConfig, phases: &mut PhaseTimes, phase: Phase) -> Result<(Joints, Joints), PhysicsError> {
     let period = trajectory.dt;
+    let t0 = cell.time();
+    let cap = (trajectory.duration() / period).ceil() as u64 + 10;
+    if phase == Phase::Reach {
+        // the reach trajectory is the plan's move, approach and close
+        let start = |i: usize| trajectory.segments().get(i).map_or(0.0, |s| s.start as f64 * period);
+        (phases.approach, phases.close) = (t0 + start(1), t0 + start(2));
+    }
+    if phase == Phase::Liftoff {
+        phases.lift = t0;
+    }
     let Some(mut stream) = Streamer::new(trajectory, u64::MAX) else {
-        return Err(PhysicsError::BadArgument { call: "execute", detail: "the plan has no segment".into() });
+        return Err(PhysicsError::BadArgument { call: "execute", detail: "a phase trajectory has no segment".into() });
     };
     let substeps = ((period / physics.dt).round() as u64).max(1);
-    let seg_start = |name: &str| plan.segments.iter().find(|s| s.name == name).map_or(0.0, |s| s.start);
-    let mut phases = PhaseTimes { approach: seg_start("approach"), close: seg_start("close"), lift: seg_start("lift"), ..Default::default() };
     let mut last = None;
-    // the stream: one setpoint per period until the goal (a cap guards a broken plan)
-    let cap = (plan.trajectory.duration() / period).ceil() as u64 + 10;
+    // one setpoint per period until the goal (a cap guards a broken trajectory)
     for _ in 0..cap {
         let sp = stream.next_setpoint();
         let (qa, qb) = (std::array::from_fn(|i| sp.q[i]), std::array::from_fn(|i| sp.q[6 + i]));
@@ -105,27 +150,86 @@ pub fn execute(chair: &ChairBody, plan: &DualPlan, physics: &LiftConfig, hold_s:
             break;
         }
     }
+    Ok(last.unwrap_or_default())
+}
+
+/// Run `first` on `chair` in a fresh cell, with the checks and retries of
+/// `checks`; `next(after_rank, q)` plans the next ranked grasp after
+/// `after_rank` from the measured joints `q` (or says why none plans).
+/// `hold_s`: simulated time after the goal. Returns the execution and the
+/// last attempt's plan.
+#[allow(clippy::too_many_arguments)]
+pub fn execute(
+    chair: &ChairBody,
+    first: Candidate,
+    mut next: impl FnMut(usize, [Joints; 2]) -> Result<Candidate, String>,
+    physics: &LiftConfig,
+    hold_s: f64,
+    verdict: &VerdictParams,
+    checks: &CheckParams,
+) -> Result<(Execution, DualPlan), PhysicsError> {
+    let wall = Instant::now();
+    let mut cell = RobotCell::new(chair, first.plan.home, physics)?;
+    let mut phases = PhaseTimes::default();
+    let mut attempts = Attempts::new(*checks);
+    let mut step = attempts.begin(first.rank, &first.plan, first.expected_width);
+    let mut plan = first.plan;
+    let mut last = None;
+    let mut gave_up = None;
+    loop {
+        match step {
+            Step::Stream { phase, trajectory } => {
+                if phase == Phase::Reach {
+                    // a new attempt: grasp and slip are measured from its own close
+                    cell.begin_attempt();
+                }
+                last = Some(stream_phase(&mut cell, *trajectory, physics, &mut phases, phase)?);
+                let o = observe(&cell)?;
+                step = attempts.phase_done(&o);
+            }
+            Step::Replan { after_rank, q } => {
+                step = match next(after_rank, q) {
+                    Ok(c) => {
+                        let s = attempts.begin(c.rank, &c.plan, c.expected_width);
+                        plan = c.plan;
+                        s
+                    }
+                    Err(e) => attempts.give_up(&e),
+                };
+            }
+            Step::Lifted => break,
+            Step::GaveUp { reason } => {
+                gave_up = Some(reason);
+                break;
+            }
+        }
+    }
     // hold the goal
     phases.hold = cell.time();
     // slip counts from the start of the lift if the grippers never both reported an object
     cell.mark_grasped(phases.lift);
-    if let Some((qa, qb)) = last {
-        cell.set_joint_target(0, &qa, &[0.0; 6]);
-        cell.set_joint_target(1, &qb, &[0.0; 6]);
-    }
-    let hold_steps = (hold_s / physics.dt).round() as u64;
-    for _ in 0..hold_steps {
-        cell.step()?;
+    if gave_up.is_none() {
+        if let Some((qa, qb)) = last {
+            cell.set_joint_target(0, &qa, &[0.0; 6]);
+            cell.set_joint_target(1, &qb, &[0.0; 6]);
+        }
+        let hold_steps = (hold_s / physics.dt).round() as u64;
+        for _ in 0..hold_steps {
+            cell.step()?;
+        }
     }
     phases.end = cell.time();
     phases.grasped = cell.grasped_at();
     let verdict = cell.verdict(verdict);
-    Ok(Execution {
+    let exec = Execution {
         verdict,
         phases,
+        attempts: attempts.into_records(),
+        gave_up,
         wall_seconds: wall.elapsed().as_secs_f64(),
         X_WC_end: cell.chair_pose()?,
         X_WT_end: [cell.tcp_pose(0)?, cell.tcp_pose(1)?],
         q_end: [cell.joint_state(0)?.position, cell.joint_state(1)?.position],
-    })
+    };
+    Ok((exec, plan))
 }

@@ -13,8 +13,12 @@
 //!    plans (home → pre-grasp → approach → close → lift), with the detected
 //!    reconstruction — not the true chair — as the obstacle;
 //! 5. `execute` ([`execute`]): the controller's stream core streams the plan into
-//!    the Bullet [`RobotCell`](crate::physics::cell::RobotCell) (true chair), the
-//!    grippers close on the plan's event, the lift runs, the cell holds;
+//!    the Bullet [`RobotCell`](crate::physics::cell::RobotCell) (true chair) piece
+//!    by piece, checked by [`control::attempt`] from the cell's gripper and joint
+//!    readings: after the close (object detected, width as expected) and at a
+//!    lift-off of a few centimetres (still held, the arms carry the chair); a
+//!    failed check releases, backs out and tries the next ranked grasp, planned
+//!    from the measured joints, up to 3 executed grasps; then the lift, the hold;
 //! 6. `verdict`: [`judge`](crate::physics::verdict::judge) over the hold.
 //!
 //! Nothing in stages 1-5 sees the true chair except the cameras and the physics.
@@ -29,5 +33,5 @@ pub mod memq;
 
 pub use bench::{bench, BenchReport, BenchRow, BenchSummary};
 pub use chair::{ChairSource, WorldChair};
-pub use execute::{execute, Execution};
+pub use execute::{execute, Candidate, Execution};
 pub use runner::{run_episode, Artifacts, Episode, EpisodeConfig, EpisodeReport, Stage, StageSeconds};

@@ -7,6 +7,7 @@
 
 use std::time::Instant;
 
+use control::attempt::{expected_width, AttemptRecord, CheckParams};
 use control::collision::{ChairObstacle, Scene as ArmScene};
 use control::plan::{plan_dual, DualPlan, PlanConfig};
 use grasping::database::Template;
@@ -17,7 +18,7 @@ use perception::segmentation::{segment, SegmentParams, View};
 use serde::Serialize;
 
 use super::chair::WorldChair;
-use super::execute::{execute, Execution, PhaseTimes};
+use super::execute::{execute, Candidate, Execution, PhaseTimes};
 use crate::camera::{render_scene, KinectModel};
 use crate::node::frame_seed;
 use crate::physics::bullet::PhysicsError;
@@ -63,8 +64,10 @@ pub struct EpisodeConfig {
     pub verdict: VerdictParams,
     /// Simulated time the cell holds the goal after the lift (s).
     pub hold_s: f64,
-    /// Ranked grasps tried by the planner before giving up.
+    /// Ranked grasps tried by the planner before giving up (per attempt).
     pub max_plan_attempts: usize,
+    /// The closed-loop checks and the retry budget (executed grasps).
+    pub checks: CheckParams,
 }
 
 impl Default for EpisodeConfig {
@@ -79,6 +82,7 @@ impl Default for EpisodeConfig {
             verdict: VerdictParams::default(),
             hold_s: 2.5,
             max_plan_attempts: 20,
+            checks: CheckParams::default(),
         }
     }
 }
@@ -119,9 +123,12 @@ pub struct EpisodeReport {
     /// Transferred grasps that tolerate `DetectParams::robust_shift` of registration error.
     pub grasps_robust: usize,
     pub reachable: bool,
-    /// Rank (in detect's list) of the grasp that was planned and executed.
+    /// Rank (in detect's list) of the last grasp that was planned and executed.
     pub chosen: Option<usize>,
+    /// Ranked grasps the planner tried for the first attempt.
     pub plan_attempts: usize,
+    /// Every executed grasp (at most `checks.max_attempts`) and why it ended.
+    pub attempts: Vec<AttemptRecord>,
     pub seconds: StageSeconds,
     /// Simulated phase times of the execution.
     pub phases: Option<PhaseTimes>,
@@ -173,11 +180,17 @@ pub fn sense(chair: &WorldChair, camera: &KinectModel, seed: u64) -> Result<(Vec
 /// Stage `plan`: the first of detect's ranked grasps (at most `attempts`) that
 /// plans. Returns the rank, the plan and the number of grasps tried, or the first error.
 pub fn plan_ranked(result: &DetectResult, cfg: &PlanConfig, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
+    plan_ranked_from(result, cfg, 0, attempts)
+}
+
+/// [`plan_ranked`] from rank `from` on (a retry plans the grasps after the one
+/// that failed, with `cfg.start` where the arms are).
+pub fn plan_ranked_from(result: &DetectResult, cfg: &PlanConfig, from: usize, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
     let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
     let scene = ArmScene::ur10_cell(Some(obstacle));
     let mut first_error = None;
     let mut tried = 0;
-    for (rank, g) in result.grasps.iter().enumerate().take(attempts) {
+    for (rank, g) in result.grasps.iter().enumerate().skip(from).take(attempts) {
         tried += 1;
         let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
         match plan_dual(&scene, &X_WT, g.arms(), cfg) {
@@ -188,6 +201,30 @@ pub fn plan_ranked(result: &DetectResult, cfg: &PlanConfig, attempts: usize) -> 
         }
     }
     Err((tried, first_error.unwrap_or_else(|| "no grasp to plan".into())))
+}
+
+/// The expected openings of a detected grasp's two grippers (dual-grasp order):
+/// its contacts on the reconstruction, along each closing axis.
+pub fn expected_widths(g: &DetectedGrasp) -> [f64; 2] {
+    [0, 1].map(|i| {
+        let a = &g.grasp.arms[i];
+        expected_width(&a.X_WG, &[a.contacts[0].p, a.contacts[1].p])
+    })
+}
+
+/// Execute detect's ranked grasps from `rank` (planned as `plan`) with the
+/// closed-loop checks and retries; a retry plans the grasps after the failed
+/// one from the measured joints.
+pub fn execute_ranked(chair: &super::chair::WorldChair, result: &DetectResult, rank: usize, plan: DualPlan, cfg: &EpisodeConfig) -> Result<(Execution, DualPlan), PhysicsError> {
+    let first = Candidate { rank, expected_width: expected_widths(&result.grasps[rank]), plan };
+    let next = |after: usize, q: [crate::physics::cell::Joints; 2]| {
+        let pc = PlanConfig { start: Some(q), ..cfg.plan };
+        match plan_ranked_from(result, &pc, after + 1, cfg.max_plan_attempts) {
+            Ok((rank, plan, _)) => Ok(Candidate { rank, expected_width: expected_widths(&result.grasps[rank]), plan }),
+            Err((tried, e)) => Err(format!("none of the next {tried} ranked grasps plans from where the arms are; first: {e}")),
+        }
+    };
+    execute(&chair.body, first, next, &cfg.physics, cfg.hold_s, &cfg.verdict, &cfg.checks)
 }
 
 /// Run one episode of `chair` against the database `templates`.
@@ -268,13 +305,14 @@ fn run_stages(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig, r
             return Ok(Some((Stage::Plan, format!("none of {tried} ranked grasps plans; first: {e}"))));
         }
     };
-    report.chosen = Some(rank);
-    art.chosen = Some(result.grasps[rank].clone());
-    // 5. execute, 6. verdict
+    // 5. execute (with the closed-loop checks and retries), 6. verdict
     let t = Instant::now();
-    let exec = execute(&chair.body, &plan, &cfg.physics, cfg.hold_s, &cfg.verdict)?;
+    let (exec, last_plan) = execute_ranked(chair, result, rank, plan, cfg)?;
     seconds.execute = Some(t.elapsed().as_secs_f64());
-    art.plan = Some(plan);
+    let rank = exec.rank().unwrap_or(rank);
+    report.chosen = Some(rank);
+    report.attempts = exec.attempts.clone();
+    art.chosen = Some(result.grasps[rank].clone());
     let v = exec.verdict.clone();
     report.phases = Some(exec.phases);
     report.real_time_factor = Some(exec.real_time_factor());
@@ -284,6 +322,12 @@ fn run_stages(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig, r
     report.max_slip = v.max_slip();
     report.peak_contact_force = v.peak_contact_force;
     report.verdict = Some(v.clone());
+    let gave_up = exec.gave_up.clone();
+    art.plan = Some(last_plan);
     art.execution = Some(exec);
+    if let Some(why) = gave_up {
+        report.lifted = false;
+        return Ok(Some((Stage::Execute, why)));
+    }
     Ok(if v.lifted { None } else { Some((Stage::Verdict, v.reason)) })
 }

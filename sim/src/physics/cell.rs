@@ -259,6 +259,14 @@ impl RobotCell {
         }
     }
 
+    /// A new grasp attempt starts (closed-loop retries): forget when an earlier
+    /// attempt's grippers reported an object, so slip is measured from this
+    /// attempt's grasp.
+    pub fn begin_attempt(&mut self) {
+        self.grasped_at = None;
+        self.record.t_grasped = f64::INFINITY;
+    }
+
     /// When both grippers first reported an object (s), if they did.
     pub fn grasped_at(&self) -> Option<f64> {
         self.grasped_at
