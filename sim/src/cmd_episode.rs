@@ -155,6 +155,7 @@ fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Templ
             "verdict": v,
             "stages": ep.lines,
             "setpoints": ep.setpoints,
+            "attempts": ep.attempts,
         });
         writeln!(std::io::stdout(), "{}", serde_json::to_string_pretty(&out)?).context("writing JSON to stdout")?;
     }

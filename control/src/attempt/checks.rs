@@ -34,17 +34,31 @@ pub struct Observation {
 /// Thresholds of the checks and the retry budget.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckParams {
-    /// A closed width may differ from the expected opening by
-    /// `max(width_tolerance, width_tolerance_rel · expected)` (m, fraction).
-    pub width_tolerance: f64,
-    pub width_tolerance_rel: f64,
+    /// A closed width may be thinner than the expected opening by
+    /// `max(thin_tolerance, thin_tolerance_rel · expected)` (m, fraction): less
+    /// is a part's edge or a different, thinner part.
+    pub thin_tolerance: f64,
+    pub thin_tolerance_rel: f64,
+    /// ... and wider by `max(thick_tolerance, thick_tolerance_rel · expected)`.
+    /// Wider is allowed more: the reconstruction is 9-43 mm off the real
+    /// chair at the fingers, and a gripper on more material holds.
+    pub thick_tolerance: f64,
+    pub thick_tolerance_rel: f64,
+    /// A gripper still moving at the end of a phase is given up to this many
+    /// extra holds of `settle_s` before it is judged (a real 2F-140 reports
+    /// "in motion" until it stops on an object or at its end).
+    pub settle_holds: usize,
+    pub settle_s: f64,
     /// Height of the lift-off check above the grasp (m).
     pub liftoff_height: f64,
     /// Time the arms hold still at the lift-off height before the check (s).
     pub liftoff_settle_s: f64,
-    /// A gripper whose width shrank by more than this between the grasp check and
-    /// the lift-off check lost its part (m).
+    /// A gripper whose width shrank by more than `max(max_width_loss,
+    /// max_width_loss_rel · width at the grasp)` between the grasp check and the
+    /// lift-off check lost its part (m, fraction); less is the part turning in
+    /// a wide grip (rmf_OfficeChairBlue: 100.7 → 92.0 mm, and it lifts).
     pub max_width_loss: f64,
+    pub max_width_loss_rel: f64,
     /// Each measured TCP must have risen by this fraction of `liftoff_height`
     /// (forward kinematics of the measured joints): the arms rose, holding.
     pub min_rise_fraction: f64,
@@ -57,11 +71,16 @@ pub struct CheckParams {
 impl Default for CheckParams {
     fn default() -> Self {
         CheckParams {
-            width_tolerance: 0.02,
-            width_tolerance_rel: 0.5,
+            thin_tolerance: 0.015,
+            thin_tolerance_rel: 0.5,
+            thick_tolerance: 0.05,
+            thick_tolerance_rel: 1.0,
+            settle_holds: 4,
+            settle_s: 0.25,
             liftoff_height: 0.04,
             liftoff_settle_s: 0.4,
-            max_width_loss: 0.006,
+            max_width_loss: 0.008,
+            max_width_loss_rel: 0.15,
             min_rise_fraction: 0.5,
             max_attempts: 3,
             release_s: 0.8,
@@ -129,20 +148,23 @@ pub fn expected_width(X_WG: &Isometry3<f64>, p_W_contacts: &[Point3<f64>; 2]) ->
     (p_W_contacts[0] - p_W_contacts[1]).dot(&y).abs()
 }
 
-fn tolerance(expected: f64, p: &CheckParams) -> f64 {
-    p.width_tolerance.max(p.width_tolerance_rel * expected)
+/// The widths a gripper on the expected part may report: `[thin, thick]` (m).
+pub fn width_range(expected: f64, p: &CheckParams) -> [f64; 2] {
+    [expected - p.thin_tolerance.max(p.thin_tolerance_rel * expected), expected + p.thick_tolerance.max(p.thick_tolerance_rel * expected)]
 }
 
 /// After the fingers closed: both grippers detect an object, and each width is
-/// consistent with the part's thickness on the reconstruction (`expected`, cell order).
+/// consistent with the part's thickness on the reconstruction (`expected`, cell
+/// order; a non-finite expectation, a grasp sent without contacts, skips the width).
 pub fn check_grasp(obs: &[GripperObs; 2], expected: &[f64; 2], p: &CheckParams) -> Result<(), AttemptEnd> {
     for (i, arm) in ArmId::BOTH.iter().enumerate() {
         if !obs[i].object_detected {
             return Err(AttemptEnd::ClosedOnNothing { arm: *arm, width: obs[i].width });
         }
     }
-    for (i, arm) in ArmId::BOTH.iter().enumerate() {
-        if (obs[i].width - expected[i]).abs() > tolerance(expected[i], p) {
+    for (i, arm) in ArmId::BOTH.iter().enumerate().filter(|(i, _)| expected[*i].is_finite()) {
+        let [lo, hi] = width_range(expected[i], p);
+        if obs[i].width < lo || obs[i].width > hi {
             return Err(AttemptEnd::WrongWidth { arm: *arm, width: obs[i].width, expected: expected[i] });
         }
     }
@@ -163,7 +185,7 @@ pub fn tcp_rise(before: &Observation, now: &Observation) -> [f64; 2] {
 pub fn check_liftoff(before: &Observation, now: &Observation, p: &CheckParams) -> Result<(), AttemptEnd> {
     for (i, arm) in ArmId::BOTH.iter().enumerate() {
         let (g0, g) = (before.grippers[i], now.grippers[i]);
-        if !g.object_detected || g0.width - g.width > p.max_width_loss {
+        if !g.object_detected || g0.width - g.width > p.max_width_loss.max(p.max_width_loss_rel * g0.width) {
             return Err(AttemptEnd::LostAtLiftoff { arm: *arm, width: g.width, width_at_grasp: g0.width });
         }
     }
@@ -201,10 +223,12 @@ mod tests {
         assert_eq!(check_grasp(&[held(0.032), held(0.045)], &expected, &p), Ok(()));
         let air = GripperObs { width: 0.0, moving: false, object_detected: false };
         assert_eq!(check_grasp(&[held(0.03), air], &expected, &p), Err(AttemptEnd::ClosedOnNothing { arm: ArmId::B, width: 0.0 }));
-        // 30 mm expected: tolerance 20 mm; 55 mm is 25 mm off
-        assert!(matches!(check_grasp(&[held(0.055), held(0.05)], &expected, &p), Err(AttemptEnd::WrongWidth { arm: ArmId::A, .. })));
-        // 200 mm expected (a seat's depth): tolerance 100 mm
-        assert_eq!(check_grasp(&[held(0.12), held(0.05)], &[0.2, 0.05], &p), Ok(()));
+        // 30 mm expected: 15-80 mm pass; 12 mm is an edge, 85 mm something else
+        assert!(matches!(check_grasp(&[held(0.012), held(0.05)], &expected, &p), Err(AttemptEnd::WrongWidth { arm: ArmId::A, .. })));
+        assert!(matches!(check_grasp(&[held(0.03), held(0.105)], &expected, &p), Err(AttemptEnd::WrongWidth { arm: ArmId::B, .. })));
+        assert_eq!(check_grasp(&[held(0.016), held(0.099)], &expected, &p), Ok(()));
+        // 100 mm expected (a seat's depth): 50-200 mm
+        assert_eq!(check_grasp(&[held(0.06), held(0.05)], &[0.1, 0.05], &p), Ok(()));
     }
 
     #[test]

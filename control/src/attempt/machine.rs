@@ -11,6 +11,9 @@
 //!       Replan (next ranked grasp, from the measured joints) or GaveUp
 //! ```
 //!
+//! A gripper that still moves when a check is due gets up to `settle_holds`
+//! holds of `settle_s` at the same place (the same phase is streamed again).
+//!
 //! Drivers (the in-process episode, the controller node on the bus) stream the
 //! trajectory of each [`Step::Stream`], observe the cell when it ends, and call
 //! [`Attempts::phase_done`]; on [`Step::Replan`] they plan the next ranked grasp
@@ -60,6 +63,8 @@ struct Current {
     phase: Phase,
     at_grasp: Option<Observation>,
     pending: Option<AttemptEnd>,
+    /// Settle holds given in this phase.
+    settles: usize,
 }
 
 /// See the module docs.
@@ -121,7 +126,7 @@ impl Attempts {
             reason: String::new(),
         });
         let trajectory = Box::new(phases::reach(&plan.trajectory));
-        self.current = Some(Current { plan: plan.trajectory.clone(), knots, phase: Phase::Reach, at_grasp: None, pending: None });
+        self.current = Some(Current { plan: plan.trajectory.clone(), knots, phase: Phase::Reach, at_grasp: None, pending: None, settles: 0 });
         Step::Stream { phase: Phase::Reach, trajectory }
     }
 
@@ -153,6 +158,7 @@ impl Attempts {
             Ok(t) => {
                 if let Some(c) = &mut self.current {
                     c.phase = phase;
+                    c.settles = 0;
                 }
                 Step::Stream { phase, trajectory: Box::new(t) }
             }
@@ -165,6 +171,18 @@ impl Attempts {
     pub fn phase_done(&mut self, obs: &Observation) -> Step {
         let Some(c) = self.current.as_mut() else { return self.give_up("no attempt running") };
         let p = self.params;
+        // a gripper still in motion is judged once it stops (or the holds run out)
+        if matches!(c.phase, Phase::Reach | Phase::Liftoff) && obs.grippers.iter().any(|g| g.moving) && c.settles < p.settle_holds {
+            c.settles += 1;
+            let at = match c.phase {
+                Phase::Reach => *c.knots.approach.last().expect("two approach knots"),
+                _ => c.knots.lift[c.knots.liftoff],
+            };
+            return match phases::settle(&c.plan, &at, p.settle_s) {
+                Ok(t) => Step::Stream { phase: Phase::Settle, trajectory: Box::new(t) },
+                Err(e) => self.give_up(&format!("the stream core refused a settle hold: {e:?}")),
+            };
+        }
         match c.phase {
             Phase::Reach => {
                 let expected = self.records.last().map_or([0.0; 2], |r| r.expected_width);
@@ -208,7 +226,7 @@ impl Attempts {
                 self.end_attempt(AttemptEnd::Lifted);
                 Step::Lifted
             }
-            Phase::Release | Phase::SetDown => {
+            Phase::Release | Phase::SetDown | Phase::Settle => {
                 let end = c.pending.take().unwrap_or(AttemptEnd::NotPlanned { reason: "released without a reason".into() });
                 self.current = None;
                 self.end_attempt(end);

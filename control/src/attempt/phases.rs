@@ -9,7 +9,8 @@
 //! - `release`: open both grippers (a hold with the open event), then back out
 //!   along the approach to the pre-grasp;
 //! - `set_down`: the lift-off knots backwards (the chair back on the floor),
-//!   then `release`.
+//!   then `release`;
+//! - `settle`: a hold where the last phase ended, while a gripper still moves.
 //!
 //! The knots are the plan's own (`DualReach::paths`: the approach and lift
 //! checked for collisions and tracked by IK), so every piece stays on the path
@@ -30,6 +31,8 @@ pub enum Phase {
     Lift,
     Release,
     SetDown,
+    /// A hold where the last phase ended, before its check.
+    Settle,
 }
 
 /// The knots of a plan in cell order (12 joints: arm a, arm b).
@@ -94,6 +97,13 @@ pub fn reach(plan: &DualTrajectory) -> DualTrajectory {
     let mut t = plan.clone();
     t.count = t.count.min(3);
     t
+}
+
+/// A hold at `q` (the current goal) for `seconds`: a gripper still moving gets time to stop.
+pub fn settle(plan: &DualTrajectory, q: &[f64; 12], seconds: f64) -> Result<DualTrajectory, CoreError> {
+    let mut t = fresh(plan)?;
+    t.push_hold_at(q, seconds, Event::None)?;
+    Ok(t)
 }
 
 /// Phase `liftoff`.

@@ -2,10 +2,18 @@
 //! and [`run`], the loop of `chairlift-control run` on top of it.
 //!
 //! Wait for a ranked grasp set → plan the best plannable dual grasp from the
-//! arms' measured joint states (pure planner) → stream it through the stream
-//! core, feeding its watchdog with joint-state arrivals of *both* arms and
-//! aborting on an episode status with outcome ABORTED → after the goal (or a
-//! stop) keep publishing the hold setpoint until the next grasp set. A message
+//! arms' measured joint states (pure planner) → execute it with the closed-loop
+//! checks and retries of [`crate::attempt`]: stream each phase trajectory the
+//! attempt machine hands out through the stream core, and when one ends give
+//! the machine the latest gripper states (`CHAIRLIFT_GRIPPER_STATE_A/B`, as the
+//! grippers publish them) and joint states; on a retry plan the next ranked
+//! grasp of the set from where the arms are. Each check's outcome goes out as
+//! an `episode_status_t` (episode id `chairlift-control`; stage GRASP or LIFT;
+//! outcome SUCCESS = passed, RUNNING = this attempt ended and the next grasp
+//! is tried, FAILURE = no attempt left) so the episode monitor can follow. The
+//! stream's watchdog is fed with joint-state arrivals of *both* arms; an episode
+//! status with outcome ABORTED aborts → after the lift (or a stop, or giving
+//! up) keep publishing the hold setpoint until the next grasp set. A message
 //! that does not decode or validate is logged and skipped. A `heartbeat_t`
 //! (process `chairlift-control`) about once a second.
 //!
@@ -26,20 +34,23 @@
 //! does one tick, so one process can step every node of an episode over
 //! `memq://` in turn.
 
-use super::translate::{dual_grasp_poses, gripper_messages, joint_state, setpoint_messages};
+use super::translate::{dual_grasp_poses, expected_widths, gripper_messages, joint_state, setpoint_messages};
+use crate::attempt::{AttemptRecord, Attempts, CheckParams, GripperObs, Observation, Phase, Step};
 use crate::cell::ArmId;
 use crate::collision::Scene;
 use crate::kinematics::Joints;
 use crate::plan::{plan_dual, DualPlan, PlanConfig};
 use lcmtypes::channels::{self, channel};
 use lcmtypes::transport::{BusError, Lcm, Publisher, UrlPolicy};
-use lcmtypes::{DualGraspSet, EpisodeStatus, JointState};
+use lcmtypes::{DualGraspSet, EpisodeStatus, GripperState, JointState};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use stream_core::{StreamState, Streamer};
 
 /// Process name in heartbeats.
 pub const PROCESS_NAME: &str = "chairlift-control";
+/// `episode_status_t.episode_id` of the controller's attempt statuses.
+pub const ATTEMPT_STATUS_ID: &str = "chairlift-control";
 /// Heartbeat period, microseconds (wall clock).
 pub const HEARTBEAT_PERIOD_US: i64 = 1_000_000;
 
@@ -88,11 +99,13 @@ pub struct NodeOptions {
     pub plan: PlanConfig,
     pub watchdog: Duration,
     pub clock: Clock,
+    /// The closed-loop checks and the retry budget.
+    pub checks: CheckParams,
 }
 
 impl From<&RunOptions> for NodeOptions {
     fn from(o: &RunOptions) -> Self {
-        NodeOptions { prefix: o.prefix.clone(), plan: o.plan, watchdog: o.watchdog, clock: o.clock }
+        NodeOptions { prefix: o.prefix.clone(), plan: o.plan, watchdog: o.watchdog, clock: o.clock, checks: CheckParams::default() }
     }
 }
 
@@ -106,6 +119,10 @@ pub struct RunSummary {
     pub bad_messages: usize,
     pub stops: Vec<String>,
     pub goals_reached: usize,
+    /// Every executed grasp of the last grasp set and why it ended.
+    pub attempts: Vec<AttemptRecord>,
+    /// Why the attempts were given up ("" when lifted or still running).
+    pub gave_up: String,
 }
 
 /// What one [`ControlNode::step`] did.
@@ -125,6 +142,7 @@ pub struct TickReport {
 struct Inbox {
     grasps: Option<DualGraspSet>,
     q: [Option<Joints>; 2],
+    grippers: [Option<GripperObs>; 2],
     fresh: [bool; 2],
     /// utime of the latest joint state (robot clock).
     state_utime: i64,
@@ -136,9 +154,9 @@ fn now_utime() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as i64).unwrap_or(0)
 }
 
-/// Step "plan": the first grasp of the ranked set that plans.
-fn plan_best(scene: &Scene, set: &DualGraspSet, cfg: &PlanConfig, log: &mut Vec<String>) -> Option<(usize, DualPlan)> {
-    for (i, g) in set.grasps.iter().enumerate() {
+/// Step "plan": the first grasp of the ranked set from entry `from` on that plans.
+fn plan_best(scene: &Scene, set: &DualGraspSet, from: usize, cfg: &PlanConfig, log: &mut Vec<String>) -> Option<(usize, DualPlan)> {
+    for (i, g) in set.grasps.iter().enumerate().skip(from) {
         let (poses, named) = match dual_grasp_poses(g) {
             Ok(v) => v,
             Err(e) => {
@@ -163,6 +181,14 @@ pub struct ControlNode {
     period: f64,
     watchdog_ticks: u64,
     streamer: Option<Streamer<12, 32, 8>>,
+    /// The attempts of the current grasp set, and the set (for retries).
+    attempts: Option<Attempts>,
+    set: Option<DualGraspSet>,
+    /// The stream is the last phase: a goal or a give-up, held until the next set.
+    finished: bool,
+    /// Setpoints of the grasp set's earlier phase streams: the phases go out as
+    /// one stream (sequence and time continue).
+    seq_offset: u64,
     seq_base: u64,
     stream_start: Instant,
     /// Setpoints sent since the stream ended (goal or hold).
@@ -198,6 +224,21 @@ impl ControlNode {
                 }
             })?;
         }
+        for name in [channels::GRIPPER_STATE_A, channels::GRIPPER_STATE_B] {
+            let ib = inbox.clone();
+            lcm.subscribe(&ch(name), move |c, m: GripperState| {
+                let mut ib = ib.lock().unwrap();
+                let i = match m.arm.as_str() {
+                    "a" => 0,
+                    "b" => 1,
+                    other => return ib.bad.push(format!("{c}: gripper_state_t of arm {other:?}")),
+                };
+                if !m.width.is_finite() {
+                    return ib.bad.push(format!("{c}: non-finite width"));
+                }
+                ib.grippers[i] = Some(GripperObs { width: m.width, moving: m.moving, object_detected: m.object_detected });
+            })?;
+        }
         {
             let ib = inbox.clone();
             lcm.subscribe(&ch(channels::EPISODE_STATUS), move |_, m: EpisodeStatus| {
@@ -215,6 +256,10 @@ impl ControlNode {
             period,
             watchdog_ticks,
             streamer: None,
+            attempts: None,
+            set: None,
+            finished: false,
+            seq_offset: 0,
             seq_base: 0,
             stream_start: Instant::now(),
             since_end: None,
@@ -318,6 +363,99 @@ impl ControlNode {
         Ok(())
     }
 
+    /// The attempts of the last grasp set so far.
+    pub fn attempts(&self) -> &[AttemptRecord] {
+        self.attempts.as_ref().map_or(&[], |a| a.records())
+    }
+
+    fn status(&mut self, stage: i8, outcome: i8, reason: String, utime: i64) -> Result<(), BusError> {
+        let m = EpisodeStatus { utime, episode_id: ATTEMPT_STATUS_ID.into(), stage, outcome, reason, ..Default::default() };
+        self.publisher.publish(&self.ch(channels::EPISODE_STATUS), &m)
+    }
+
+    /// Plan the first entry of the set from `from` on (with `cfg.start`), and
+    /// begin executing it; `None` when none plans.
+    fn plan_and_begin(&mut self, from: usize, cfg: &PlanConfig, utime: i64) -> Result<Option<(usize, Step)>, BusError> {
+        let Some(set) = self.set.as_ref() else { return Ok(None) };
+        match plan_best(&self.scene, set, from, cfg, &mut self.log) {
+            Some((i, plan)) => {
+                self.summary.plans += 1;
+                let mut sel = set.grasps[i].clone();
+                sel.utime = utime;
+                sel.q_reach = plan.reach.q_reach;
+                sel.reachable = true;
+                let expected = expected_widths(&set.grasps[i]);
+                self.publisher.publish(&self.ch(channels::GRASP_SELECTED), &sel)?;
+                eprintln!("{PROCESS_NAME} run: executing grasp {i} ({:.2} s planned)", plan.trajectory.duration());
+                self.log.clear();
+                let step = self.attempts.get_or_insert_with(|| Attempts::new(self.opts.checks)).begin(i, &plan, expected);
+                Ok(Some((i, step)))
+            }
+            None => {
+                self.summary.plan_failures += 1;
+                for l in self.log.drain(..) {
+                    eprintln!("{PROCESS_NAME} run: {l}");
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    /// Carry out the attempt machine's `step`: a new stream, a replan, or the end.
+    fn apply(&mut self, mut step: Step, now: Instant, utime: i64, report: &mut TickReport) -> Result<(), BusError> {
+        loop {
+            match step {
+                Step::Stream { trajectory, .. } => {
+                    self.seq_offset += self.streamer.as_ref().map_or(0, |s| s.seq());
+                    self.streamer = Streamer::new(*trajectory, self.watchdog_ticks);
+                    if let Some(s) = &mut self.streamer {
+                        s.joint_state_received();
+                        self.seq_base = s.seq();
+                    }
+                    self.stream_start = now;
+                    return Ok(());
+                }
+                Step::Replan { after_rank, q } => {
+                    let (stage, reason) = self.last_attempt_status();
+                    let cfg = PlanConfig { start: Some(q), ..self.opts.plan };
+                    step = match self.plan_and_begin(after_rank + 1, &cfg, utime)? {
+                        Some((i, next)) => {
+                            self.status(stage, EpisodeStatus::OUTCOME_RUNNING, format!("{reason}; next: grasp {i}"), utime)?;
+                            next
+                        }
+                        None => self.attempts.as_mut().expect("attempts running").give_up("none of the remaining ranked grasps plans from where the arms are"),
+                    };
+                }
+                Step::Lifted => {
+                    self.finished = true;
+                    self.summary.goals_reached += 1;
+                    report.ended = true;
+                    return Ok(());
+                }
+                Step::GaveUp { reason } => {
+                    let (stage, _) = self.last_attempt_status();
+                    eprintln!("{PROCESS_NAME} run: giving up: {reason}");
+                    self.status(stage, EpisodeStatus::OUTCOME_FAILURE, reason.clone(), utime)?;
+                    self.summary.gave_up = reason;
+                    self.finished = true;
+                    report.ended = true;
+                    return Ok(());
+                }
+            }
+        }
+    }
+
+    /// The stage (GRASP or LIFT) where the last attempt ended, and its reason.
+    fn last_attempt_status(&self) -> (i8, String) {
+        match self.attempts().last() {
+            Some(r) => (
+                if r.at_liftoff.is_some() { EpisodeStatus::STAGE_LIFT } else { EpisodeStatus::STAGE_GRASP },
+                format!("attempt {} (grasp {}): {}", r.number, r.rank, r.reason),
+            ),
+            None => (EpisodeStatus::STAGE_GRASP, String::new()),
+        }
+    }
+
     fn tick(&mut self, now: Instant) -> Result<TickReport, BusError> {
         let mut report = TickReport::default();
         let robot = self.opts.clock == Clock::Robot;
@@ -326,7 +464,7 @@ impl ControlNode {
         for b in std::mem::take(&mut ib.bad) {
             self.bad(b);
         }
-        // A new grasp set: (re)plan from where the arms are.
+        // A new grasp set: (re)plan from where the arms are, new attempts.
         if let Some(set) = ib.grasps.take() {
             self.summary.grasp_sets += 1;
             let mut cfg = self.opts.plan;
@@ -335,33 +473,22 @@ impl ControlNode {
             }
             let utime = if robot { ib.state_utime } else { now_utime() };
             drop(ib);
-            match plan_best(&self.scene, &set, &cfg, &mut self.log) {
-                Some((i, plan)) => {
-                    self.summary.plans += 1;
-                    let mut sel = set.grasps[i].clone();
-                    sel.utime = utime;
-                    sel.q_reach = plan.reach.q_reach;
-                    sel.reachable = true;
-                    self.publisher.publish(&self.ch(channels::GRASP_SELECTED), &sel)?;
-                    eprintln!("{PROCESS_NAME} run: streaming grasp {i} ({:.2} s)", plan.trajectory.duration());
-                    self.log.clear();
-                    self.streamer = Streamer::new(*plan.trajectory, self.watchdog_ticks);
-                    if let Some(s) = &mut self.streamer {
-                        s.joint_state_received();
-                        self.seq_base = s.seq();
-                    }
-                    self.stream_start = now;
+            self.set = Some(set);
+            self.attempts = Some(Attempts::new(self.opts.checks));
+            // a new set starts a new stream (sequence 0)
+            self.streamer = None;
+            self.seq_offset = 0;
+            self.summary.gave_up.clear();
+            self.finished = false;
+            match self.plan_and_begin(0, &cfg, utime)? {
+                Some((i, step)) => {
                     self.since_end = None;
+                    self.apply(step, now, utime, &mut report)?;
                     report.planned = Some(i);
                 }
-                None => {
-                    self.summary.plan_failures += 1;
-                    for l in self.log.drain(..) {
-                        eprintln!("{PROCESS_NAME} run: {l}");
-                    }
-                    report.plan_failed = true;
-                }
+                None => report.plan_failed = true,
             }
+            self.summary.attempts = self.attempts().to_vec();
             if !robot {
                 return Ok(report);
             }
@@ -372,6 +499,28 @@ impl ControlNode {
         if robot && !pair {
             return Ok(report);
         }
+        // A phase streamed to its end: the attempt machine decides on what the
+        // cell reports now (in robot time: the states after its last setpoint).
+        if s.state() == StreamState::Done && !self.finished {
+            if let (Some(machine), [Some(qa), Some(qb)]) = (self.attempts.as_mut(), ib.q) {
+                let obs = Observation { grippers: ib.grippers.map(|g| g.unwrap_or_default()), q: [qa, qb] };
+                let utime = if robot { ib.state_utime } else { now_utime() };
+                let ended = machine.phase();
+                let step = machine.phase_done(&obs);
+                drop(ib);
+                if let (Some(Phase::Reach), Step::Stream { phase: Phase::Liftoff, .. }) = (ended, &step) {
+                    let (_, r) = self.last_attempt_status();
+                    self.status(EpisodeStatus::STAGE_GRASP, EpisodeStatus::OUTCOME_SUCCESS, format!("{r}both grippers hold the chair"), utime)?;
+                }
+                if let (Some(Phase::Liftoff), Step::Stream { phase: Phase::Lift, .. }) = (ended, &step) {
+                    self.status(EpisodeStatus::STAGE_LIFT, EpisodeStatus::OUTCOME_SUCCESS, "lift-off checked: both grippers hold, both arms rose".into(), utime)?;
+                }
+                self.apply(step, now, utime, &mut report)?;
+                self.summary.attempts = self.attempts().to_vec();
+                ib = inbox.lock().unwrap();
+            }
+        }
+        let Some(s) = &mut self.streamer else { return Ok(report) };
         let before = s.state();
         if pair {
             s.joint_state_received();
@@ -382,7 +531,9 @@ impl ControlNode {
         }
         let utime = if robot { ib.state_utime } else { now_utime() };
         drop(ib);
-        let sp = s.next_setpoint();
+        let mut sp = s.next_setpoint();
+        sp.seq += self.seq_offset;
+        sp.t += self.seq_offset as f64 * self.period;
         for m in setpoint_messages(&sp, utime, self.period) {
             let name = if m.arm == "a" { channels::JOINT_SETPOINT_A } else { channels::JOINT_SETPOINT_B };
             self.publisher.publish(&channel(&self.opts.prefix, name), &m)?;
@@ -399,23 +550,26 @@ impl ControlNode {
         }
         if before != sp.state {
             match sp.state {
-                StreamState::Done => {
+                // a phase's end: the attempt machine decides at the next tick
+                StreamState::Done if self.attempts.is_none() => {
                     self.summary.goals_reached += 1;
                     report.ended = true;
                 }
+                StreamState::Done => {}
                 StreamState::Stopping(r) | StreamState::Holding(r) => {
                     if before == StreamState::Running {
                         self.summary.stops.push(format!("{r:?}"));
                         eprintln!("{PROCESS_NAME} run: stopping ({r:?}) at t = {:.3} s", sp.t);
                     }
                     if matches!(sp.state, StreamState::Holding(_)) {
+                        self.finished = true;
                         report.ended = true;
                     }
                 }
                 StreamState::Running => {}
             }
         }
-        if report.ended {
+        if report.ended && self.since_end.is_none() {
             self.since_end = Some(0);
         }
         Ok(report)
@@ -513,21 +667,30 @@ mod tests {
         }
     }
 
+    /// Both grippers report holding a 50 mm part.
+    fn holding(lcm: &Lcm, prefix: &str, utime: i64) {
+        for (i, arm) in ["a", "b"].iter().enumerate() {
+            let name = if i == 0 { channels::GRIPPER_STATE_A } else { channels::GRIPPER_STATE_B };
+            lcm.publish(&channel(prefix, name), &lcmtypes::GripperState { utime, arm: arm.to_string(), width: 0.05, object_detected: true, ..Default::default() }).unwrap();
+        }
+    }
+
     fn drain(lcm: &mut Lcm) {
         while lcm.handle_timeout(Duration::ZERO).unwrap() {}
     }
 
     /// Robot clock: no setpoint without a pair of joint states, exactly one per
     /// pair (one arm's state twice is not a pair), sequence 0, 1, 2, ... stamped
-    /// with the robot's utime; a robot that echoes every setpoint as its state
-    /// drives the stream to the goal, whatever the wall clock does; the gripper
-    /// closes once on the way.
+    /// with the robot's utime, continuing across the attempt's phases (reach,
+    /// lift-off, lift); a robot that echoes every setpoint as its state, with
+    /// grippers that report an object, passes both checks and drives the stream
+    /// to the goal, whatever the wall clock does; the gripper closes once on the way.
     #[test]
     fn robot_clock_sends_one_setpoint_per_pair_of_joint_states() {
         let prefix = "CUNIT1_";
         let (scene, set) = plannable_set();
         let mut lcm = Lcm::new("memq://").unwrap();
-        let opts = NodeOptions { prefix: prefix.into(), plan: PlanConfig { rate_hz: 125.0, ..PlanConfig::default() }, watchdog: Duration::from_millis(50), clock: Clock::Robot };
+        let opts = NodeOptions { prefix: prefix.into(), plan: PlanConfig { rate_hz: 125.0, ..PlanConfig::default() }, watchdog: Duration::from_millis(50), clock: Clock::Robot, checks: CheckParams::default() };
         let mut node = ControlNode::new(&mut lcm, scene, opts).unwrap();
         let seen = watch(&mut lcm, prefix);
         let home = [crate::cell::home(ArmId::A), crate::cell::home(ArmId::B)];
@@ -553,6 +716,7 @@ mod tests {
             let qa = last.iter().find(|(a, _)| a == "a").unwrap().1;
             let qb = last.iter().find(|(a, _)| a == "b").unwrap().1;
             utime += 8_000;
+            holding(&lcm, prefix, utime);
             states(&lcm, prefix, [qa, qb], utime);
             let r = node.step(&mut lcm, t).unwrap();
             assert!(r.setpoint.is_some());
@@ -565,6 +729,8 @@ mod tests {
         assert!(ended, "the stream reached its goal");
         let s = node.summary();
         assert_eq!((s.goals_reached, s.gripper_commands, s.bad_messages), (1, 2, 0));
+        assert_eq!(s.attempts.len(), 1);
+        assert_eq!(s.attempts[0].end, Some(crate::attempt::AttemptEnd::Lifted), "{:?}", s.attempts);
         assert!(s.stops.is_empty(), "no watchdog in robot time: {:?}", s.stops);
         let sp = seen.lock().unwrap();
         for arm in ["a", "b"] {
@@ -586,7 +752,7 @@ mod tests {
         let prefix = "CUNIT2_";
         let (scene, set) = plannable_set();
         let mut lcm = Lcm::new("memq://").unwrap();
-        let opts = NodeOptions { prefix: prefix.into(), plan: PlanConfig { rate_hz: 100.0, ..PlanConfig::default() }, watchdog: Duration::from_millis(50), clock: Clock::Wall };
+        let opts = NodeOptions { prefix: prefix.into(), plan: PlanConfig { rate_hz: 100.0, ..PlanConfig::default() }, watchdog: Duration::from_millis(50), clock: Clock::Wall, checks: CheckParams::default() };
         let mut node = ControlNode::new(&mut lcm, scene, opts).unwrap();
         let seen = watch(&mut lcm, prefix);
         lcm.publish(&channel(prefix, channels::GRASPS), &set).unwrap();

@@ -32,6 +32,20 @@ pub fn dual_grasp_poses(d: &lcmtypes::DualGrasp) -> Result<DualPoses, String> {
     Ok(([x0, x1], [a0, a1]))
 }
 
+/// The expected openings of a `dual_grasp_t`'s two grasps (its order): the
+/// distance of each grasp's two contacts along its closing axis
+/// ([`crate::attempt::expected_width`]); NaN for a grasp without two contacts
+/// or with a bad pose (the width check is then skipped).
+pub fn expected_widths(d: &lcmtypes::DualGrasp) -> [f64; 2] {
+    [0, 1].map(|i| {
+        let g = &d.arms[i];
+        match (grasp_pose(g), g.contacts.get(..2)) {
+            (Ok((x, _)), Some([a, b])) => crate::attempt::expected_width(&x, &[a.position.into(), b.position.into()]),
+            _ => f64::NAN,
+        }
+    })
+}
+
 /// Validated joint state of an arm.
 pub fn joint_state(m: &JointState) -> Result<(ArmId, Joints), String> {
     let arm: ArmId = m.arm.parse()?;

@@ -66,6 +66,8 @@ pub struct MemqEpisode {
     pub sim_seconds: f64,
     pub setpoints: u64,
     pub wall_seconds: f64,
+    /// The controller's executed grasps and why each ended.
+    pub attempts: Vec<control::attempt::AttemptRecord>,
 }
 
 /// Run one episode of `chair` with the node set on one `memq://` bus, stepped
@@ -99,6 +101,7 @@ pub fn run_memq_episode(
         plan: PlanConfig { rate_hz: 125.0, ..PlanConfig::default() },
         watchdog: Duration::from_millis(50),
         clock: Clock::Robot,
+        checks: control::attempt::CheckParams::default(),
     };
     let mut control = ControlNode::new(&mut lcm, CellScene::ur10_cell(None), copts).map_err(|e| MemqError::Setup(e.to_string()))?;
 
@@ -169,6 +172,7 @@ pub fn run_memq_episode(
         sim_seconds: robot.cell().time(),
         setpoints: control.summary().setpoints,
         wall_seconds: wall.elapsed().as_secs_f64(),
+        attempts: control.attempts().to_vec(),
     })
 }
 

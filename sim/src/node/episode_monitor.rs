@@ -12,8 +12,8 @@
 //! | `detect` | a `CHAIRLIFT_GRASPS` set arrived; an empty one, or a DETECT status with outcome FAILURE, fails | 30 |
 //! | `plan` | the controller's `CHAIRLIFT_GRASP_SELECTED` arrived | 30 |
 //! | `approach` | a gripper CLOSE command arrived | 60 |
-//! | `grasp` | both grippers report an object (a gripper closed on nothing fails) | 30 |
-//! | `lift` | the setpoint stream reached its goal: stationary setpoints after it moved since the close | 60 |
+//! | `grasp` | the controller's grasp check passed (both grippers hold, widths as expected) | 30 |
+//! | `lift` | the controller's lift-off check passed, then the setpoint stream reached its goal: stationary setpoints after it moved again | 60 |
 //! | `hold` | `hold_seconds` (2 s) of simulated time after the states became steady (joint speeds < 0.02 rad/s) past the goal | 30 |
 //!
 //! The timeouts are wall-clock seconds (so a process that died ends the episode
@@ -24,6 +24,13 @@
 //! stage (a grasp set handled in the same round as the cloud) still count.
 //! After `hold` the episode is over (`next = Done`): the caller computes the
 //! verdict.
+//!
+//! Retries: the controller decides (`control::attempt`) and says so in
+//! `episode_status_t` messages (episode id `chairlift-control`,
+//! [`MonitorEvent::Attempt`]). An attempt that ended with another grasp to
+//! come ends the running stage with [`StageResult::Next`] and the monitor goes
+//! back to `approach`; a controller that gave up fails the running stage with
+//! its reason.
 
 use std::collections::BTreeSet;
 
@@ -155,6 +162,9 @@ pub enum MonitorEvent {
     Advanced { sim_time: f64, stationary: bool, hold: bool },
     /// A gripper command was applied (arm 0 = a, 1 = b).
     GripperCommand { arm: usize, close: bool },
+    /// The controller's closed-loop check (an `episode_status_t` of episode
+    /// `chairlift-control`): `stage` Grasp (grasp check) or Lift (lift-off check).
+    Attempt { stage: Stage, outcome: AttemptOutcome, reason: String },
     /// The robot's readings after a round.
     Robot {
         sim_time: f64,
@@ -168,11 +178,24 @@ pub enum MonitorEvent {
     },
 }
 
+/// What the controller's check said.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttemptOutcome {
+    /// The check passed.
+    Passed,
+    /// This attempt ended; the next ranked grasp is being executed.
+    Retry,
+    /// No attempt left: the episode fails.
+    GaveUp,
+}
+
 /// How a stage ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StageResult {
     /// Completed; a short summary for the stage line.
     Ok(String),
+    /// The attempt ended here and the next grasp is tried (back to `approach`).
+    Next(String),
     /// The episode failed here; the reason starts with the stage name.
     Failed(String),
 }
@@ -195,6 +218,7 @@ impl StageChange {
     pub fn line(&self) -> String {
         let (word, text) = match &self.result {
             StageResult::Ok(s) => ("ok  ", s.as_str()),
+            StageResult::Next(s) => ("next", s.as_str()),
             StageResult::Failed(s) => ("FAIL", s.as_str()),
         };
         format!("[{:>5.1} s] {:<9} {word} {text}", self.at, self.stage.name())
@@ -222,6 +246,10 @@ struct Facts {
     chair_rise: f64,
     max_rise: f64,
     approach_sim_start: Option<f64>,
+    grasp_ok: bool,
+    liftoff_ok: bool,
+    gave_up: Option<String>,
+    retry: Option<String>,
 }
 
 /// See the module docs.
@@ -311,6 +339,30 @@ impl EpisodeMonitor {
                     *c = *close;
                 }
             }
+            MonitorEvent::Attempt { stage, outcome, reason } => match (outcome, stage) {
+                (AttemptOutcome::Passed, Stage::Grasp) => f.grasp_ok = true,
+                (AttemptOutcome::Passed, _) => {
+                    // the stream moves on from the lift-off height: its goal is still to come
+                    f.liftoff_ok = true;
+                    f.moved_after_close = false;
+                    f.goal_at = None;
+                    f.steady_at = None;
+                }
+                (AttemptOutcome::Retry, _) => {
+                    f.close = [false; 2];
+                    f.object = [false; 2];
+                    f.closed_empty = [false; 2];
+                    f.moved_after_close = false;
+                    f.goal_at = None;
+                    f.steady_at = None;
+                    f.grasp_ok = false;
+                    f.liftoff_ok = false;
+                    f.retry = Some(reason.clone());
+                }
+                (AttemptOutcome::GaveUp, _) => {
+                    f.gave_up.get_or_insert(reason.clone());
+                }
+            },
             MonitorEvent::Robot { sim_time, object_detected, closed_empty, chair_rise, max_joint_speed } => {
                 f.sim_time = f.sim_time.max(*sim_time);
                 f.object = *object_detected;
@@ -361,6 +413,11 @@ impl EpisodeMonitor {
 
     fn advance(&mut self, now: f64) -> Vec<StageChange> {
         let mut out = Vec::new();
+        if let Some(reason) = self.facts.retry.take() {
+            if matches!(self.stage, Stage::Approach | Stage::Grasp | Stage::Lift) {
+                out.push(self.end(now, StageResult::Next(reason), Some(Stage::Approach)));
+            }
+        }
         while !self.finished {
             match self.check() {
                 Some(Ok(summary)) => {
@@ -391,6 +448,9 @@ impl EpisodeMonitor {
         if moving_stage && f.hold_seen {
             return Some(Err("the controller stopped streaming (MODE_HOLD setpoints: watchdog or abort)".into()));
         }
+        if let (true, Some(r)) = (moving_stage, &f.gave_up) {
+            return Some(Err(r.clone()));
+        }
         match self.stage {
             Stage::Wait => {
                 let missing = self.missing_heartbeats();
@@ -409,15 +469,8 @@ impl EpisodeMonitor {
                 let t = f.sim_time - f.approach_sim_start.unwrap_or(0.0);
                 Ok(format!("{} setpoint pairs, {t:.2} s simulated", f.pairs))
             }),
-            Stage::Grasp => {
-                for g in 0..2 {
-                    if f.close[g] && f.closed_empty[g] {
-                        return Some(Err(format!("gripper {} closed on nothing", ["a", "b"][g])));
-                    }
-                }
-                (f.close == [true, true] && f.object == [true, true]).then(|| Ok("both grippers hold the chair".into()))
-            }
-            Stage::Lift => f.goal_at.map(|t| Ok(format!("stream at its goal at {t:.2} s simulated, chair rose {:.3} m", f.chair_rise))),
+            Stage::Grasp => f.grasp_ok.then(|| Ok("both grippers hold the chair".into())),
+            Stage::Lift => f.goal_at.filter(|_| f.liftoff_ok).map(|t| Ok(format!("lift-off checked; stream at its goal at {t:.2} s simulated, chair rose {:.3} m", f.chair_rise))),
             Stage::Hold => f.steady_at.and_then(|t| {
                 (f.sim_time >= t + self.config.hold_seconds - 1e-9)
                     .then(|| Ok(format!("{:.1} s simulated, chair {:.3} m up", f.sim_time - t, f.chair_rise)))
@@ -445,7 +498,11 @@ impl EpisodeMonitor {
             Stage::Approach => format!("no gripper close command within {limit:.0} s ({} setpoint pairs)", f.pairs),
             Stage::Grasp => {
                 let open: Vec<&str> = (0..2).filter(|g| !(f.close[*g] && f.object[*g])).map(|g| ["a", "b"][g]).collect();
-                format!("gripper {} reported no object within {limit:.0} s", open.join(" and "))
+                if open.is_empty() {
+                    format!("no grasp check from the controller within {limit:.0} s")
+                } else {
+                    format!("gripper {} reported no object and no grasp check came within {limit:.0} s", open.join(" and "))
+                }
             }
             Stage::Lift => format!("the setpoint stream did not reach its goal within {limit:.0} s"),
             Stage::Hold => match f.steady_at {
@@ -469,6 +526,10 @@ mod tests {
         MonitorEvent::Robot { sim_time, object_detected: object, closed_empty: empty, chair_rise: rise, max_joint_speed: speed }
     }
 
+    fn passed(stage: Stage) -> MonitorEvent {
+        MonitorEvent::Attempt { stage, outcome: AttemptOutcome::Passed, reason: String::new() }
+    }
+
     fn adv(sim_time: f64, stationary: bool) -> MonitorEvent {
         MonitorEvent::Advanced { sim_time, stationary, hold: false }
     }
@@ -487,6 +548,10 @@ mod tests {
             MonitorEvent::GripperCommand { arm: 0, close: true },
             MonitorEvent::GripperCommand { arm: 1, close: true },
             robot(1.0, [true, true], [false, false], 0.0, 0.0),
+            passed(Stage::Grasp),
+            adv(1.2, false),
+            adv(1.3, true),
+            passed(Stage::Lift),
             adv(1.5, false),
             adv(3.0, true),
             robot(3.0, [true, true], [false, false], 0.2, 0.5),
@@ -502,8 +567,8 @@ mod tests {
             Stage::Plan => 5,
             Stage::Approach => 6,
             Stage::Grasp => 8,
-            Stage::Lift => 10,
-            Stage::Hold => 12,
+            Stage::Lift => 11,
+            Stage::Hold => 16,
             Stage::Done => ev.len(),
         };
         ev.truncate(upto);
@@ -597,15 +662,16 @@ mod tests {
         assert_eq!(run(Stage::Detect, &[MonitorEvent::Grasps { template: "stool:0".into(), count: 0 }]), "detect: empty grasp set (template stool:0)");
         let refused = MonitorEvent::DetectStatus { ok: false, reason: "no template fits".into() };
         assert_eq!(run(Stage::Detect, &[MonitorEvent::DetectStatus { ok: true, reason: String::new() }, refused]), "detect: no template fits");
-        let closed = [MonitorEvent::GripperCommand { arm: 0, close: true }, robot(1.0, [false, false], [false, true], 0.0, 0.0)];
-        // arm b's gripper is closed on nothing but was never told to close: not its failure yet
+        // a gripper on air is the controller's to judge: nothing fails until it gives up
+        let closed = [MonitorEvent::GripperCommand { arm: 0, close: true }, MonitorEvent::GripperCommand { arm: 1, close: true }, robot(1.0, [true, false], [false, true], 0.0, 0.0)];
         let mut m = EpisodeMonitor::new(cfg(), 0.0);
         for e in script(Stage::Approach).iter().chain(&closed) {
             m.on_event(e, 1.0);
         }
-        assert!(!m.finished());
-        let r = run(Stage::Approach, &[closed[0].clone(), MonitorEvent::GripperCommand { arm: 1, close: true }, closed[1].clone()]);
-        assert_eq!(r, "grasp: gripper b closed on nothing");
+        assert!(!m.finished() && m.stage() == Stage::Grasp);
+        let gave_up = MonitorEvent::Attempt { stage: Stage::Grasp, outcome: AttemptOutcome::GaveUp, reason: "attempt 3 (grasp 4): gripper b closed on nothing; 3 attempts used".into() };
+        let r = run(Stage::Approach, &[closed[0].clone(), closed[1].clone(), closed[2].clone(), gave_up]);
+        assert_eq!(r, "grasp: attempt 3 (grasp 4): gripper b closed on nothing; 3 attempts used");
         let hold = MonitorEvent::Advanced { sim_time: 2.0, stationary: false, hold: true };
         assert!(run(Stage::Lift, &[hold]).starts_with("lift: the controller stopped streaming"));
         // a perception failure is kept for the timeout's reason
@@ -646,10 +712,46 @@ mod tests {
         m.on_event(&MonitorEvent::GripperCommand { arm: 1, close: true }, 0.6);
         m.on_event(&adv(0.6, true), 0.6);
         m.on_event(&robot(0.6, [true, true], [false, false], 0.0, 0.0), 0.6);
+        m.on_event(&passed(Stage::Grasp), 0.6);
         assert_eq!(m.stage(), Stage::Lift, "no goal before the stream moved after the close");
+        // the lift-off pause is not the goal either, nor the arms' rest there
         m.on_event(&adv(0.7, false), 0.7);
-        let c = m.on_event(&adv(0.8, true), 0.8);
+        assert!(m.on_event(&adv(0.8, true), 0.8).is_empty());
+        m.on_event(&robot(0.8, [true, true], [false, false], 0.04, 0.001), 0.8);
+        m.on_event(&passed(Stage::Lift), 0.8);
+        m.on_event(&adv(0.9, false), 0.9);
+        let c = m.on_event(&adv(1.0, true), 1.0);
         assert_eq!(c[0].stage, Stage::Lift);
         assert_eq!(m.stage(), Stage::Hold);
+        // the hold counts from the rest after the goal, not from the pause's (0.8 s)
+        assert!(m.on_event(&robot(2.9, [true, true], [false, false], 0.3, 0.001), 1.0).is_empty());
+        assert!(m.on_event(&robot(4.8, [true, true], [false, false], 0.3, 0.001), 1.0).is_empty());
+        assert_eq!(m.on_event(&robot(4.9, [true, true], [false, false], 0.3, 0.001), 1.0).len(), 1);
+    }
+
+    /// An attempt that ended with another grasp to come takes the monitor back
+    /// to `approach` with a `next` line; the second attempt then lifts.
+    #[test]
+    fn a_retry_goes_back_to_approach_and_the_next_attempt_completes() {
+        let mut m = EpisodeMonitor::new(cfg(), 0.0);
+        for e in script(Stage::Lift) {
+            m.on_event(&e, 1.0);
+        }
+        // undo: script(Lift) passed the grasp check; pretend the lift-off check failed
+        let retry = MonitorEvent::Attempt { stage: Stage::Lift, outcome: AttemptOutcome::Retry, reason: "attempt 1 (grasp 0): gripper b lost the chair at lift-off; next: grasp 2".into() };
+        let c = m.on_event(&retry, 2.0);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert_eq!((c[0].stage, c[0].next), (Stage::Lift, Some(Stage::Approach)));
+        assert!(matches!(&c[0].result, StageResult::Next(r) if r.contains("lost the chair")));
+        assert!(c[0].line().contains("lift      next attempt 1"), "{}", c[0].line());
+        assert_eq!(m.stage(), Stage::Approach);
+        // the old close no longer counts; the second attempt goes through
+        let mut out = Vec::new();
+        for e in script(Stage::Done).into_iter().skip(6) {
+            out.extend(m.on_event(&e, 3.0));
+        }
+        let stages: Vec<Stage> = out.iter().map(|c| c.stage).collect();
+        assert_eq!(stages, [Stage::Approach, Stage::Grasp, Stage::Lift, Stage::Hold]);
+        assert!(m.finished() && m.stage() == Stage::Done);
     }
 }

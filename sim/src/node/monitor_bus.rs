@@ -1,7 +1,7 @@
 //! What the episode monitor sees on the bus: the subscriptions that turn other
 //! processes' messages into [`MonitorEvent`]s (heartbeats, perception's and
-//! grasping's stage statuses, the chair cloud, the grasp set, the selected
-//! grasp). Shared by `chairlift-sim run --episode` and the one-process episode
+//! grasping's stage statuses, the controller's grasp and lift-off checks, the
+//! chair cloud, the grasp set, the selected grasp). Shared by `chairlift-sim run --episode` and the one-process episode
 //! (`sim::episode::memq`), so both follow an episode from the same evidence;
 //! [`robot_events`] does the same for what the simulated robot itself reports.
 
@@ -11,7 +11,7 @@ use lcmtypes::channels::{self, channel};
 use lcmtypes::transport::{BusError, Lcm};
 use lcmtypes::{DualGrasp, DualGraspSet, EpisodeStatus, Heartbeat, PointCloud};
 
-use super::episode_monitor::MonitorEvent;
+use super::episode_monitor::{AttemptOutcome, MonitorEvent, Stage};
 use super::robot::{RobotEvent, RobotNode, RobotNodeError};
 use crate::physics::cell::GripperAction;
 
@@ -33,6 +33,16 @@ pub fn watch(lcm: &mut Lcm, prefix: &str, own_episode_id: Option<&str>) -> Resul
             match m.stage {
                 EpisodeStatus::STAGE_SEGMENT => push(&s, MonitorEvent::SegmentStatus { ok, reason: m.reason }),
                 EpisodeStatus::STAGE_DETECT => push(&s, MonitorEvent::DetectStatus { ok, reason: m.reason }),
+                // the controller's closed-loop checks (control::attempt)
+                EpisodeStatus::STAGE_GRASP | EpisodeStatus::STAGE_LIFT if m.episode_id == control::bus::process::ATTEMPT_STATUS_ID => {
+                    let stage = if m.stage == EpisodeStatus::STAGE_GRASP { Stage::Grasp } else { Stage::Lift };
+                    let outcome = match m.outcome {
+                        EpisodeStatus::OUTCOME_SUCCESS => AttemptOutcome::Passed,
+                        EpisodeStatus::OUTCOME_RUNNING => AttemptOutcome::Retry,
+                        _ => AttemptOutcome::GaveUp,
+                    };
+                    push(&s, MonitorEvent::Attempt { stage, outcome, reason: m.reason })
+                }
                 _ => {}
             }
         }
