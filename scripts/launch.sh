@@ -3,7 +3,9 @@
 #   chairlift-record   DIR/episode.mcap (everything on the bus)
 #   chairlift-perception run             (depth frames -> chair cloud)
 #   chairlift-grasping run --db DB       (chair cloud -> ranked dual grasps)
-#   chairlift-control run --once         (grasps -> setpoints + gripper commands)
+#   chairlift-control run --once         (grasps -> setpoints + gripper commands; checks the
+#                                         gripper states after the close and at lift-off and
+#                                         retries the next ranked grasp, up to 3: control::attempt)
 #   chairlift-sim run --physics --episode (cameras, arms, grippers, chair; judges the episode)
 # The simulator waits for the others' heartbeats, prints one line per stage, and
 # ends with the verdict. Exit 0 only if the chair was lifted.
@@ -32,7 +34,7 @@ SEED=0
 SCALE=1
 
 die() { echo "launch: error: $*" >&2; exit 2; }
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 
 while [ $# -gt 0 ]; do
   case "$1" in

@@ -11,6 +11,9 @@
 //! thread rather than one per node: liblcm's memq provider is a queue per
 //! `lcm_t`, so nodes on one in-process bus share one instance, and a fixed order
 //! is what makes the result repeatable. `chairlift-sim episode --bus memq` runs it.
+//!
+//! Retries are the controller's ([`control::attempt`], driven by the gripper
+//! states the robot node publishes); [`MemqEpisode::attempts`] holds its records.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
