@@ -35,6 +35,19 @@ fn stream(cell: &mut RobotCell, t: DualTrajectory, physics: &sim::physics::lift:
     stream_phase(cell, t, physics, &mut Default::default(), phase).unwrap();
 }
 
+/// The machine's next step after the phase that just ended, streaming the
+/// settle holds it asks for while a gripper still moves; with the observation
+/// it decided on.
+fn decide(machine: &mut Attempts, cell: &mut RobotCell, physics: &sim::physics::lift::LiftConfig) -> (Step, control::attempt::Observation) {
+    loop {
+        let obs = observe(cell).unwrap();
+        match machine.phase_done(&obs) {
+            Step::Stream { phase: Phase::Settle, trajectory } => stream(cell, *trajectory, physics, Phase::Settle),
+            step => return (step, obs),
+        }
+    }
+}
+
 #[test]
 fn a_gripper_closing_on_air_is_retried_with_the_next_grasp_and_a_one_gripper_hold_is_caught_at_liftoff() {
     let templates = vec![tests::cell_template(ChairKind::Dining, 0)];
@@ -73,19 +86,19 @@ fn a_gripper_closing_on_air_is_retried_with_the_next_grasp_and_a_one_gripper_hol
     let mut machine = Attempts::new(p);
     let Step::Stream { phase: Phase::Reach, trajectory } = machine.begin(0, &plan, expected_widths(&good)) else { panic!("reach first") };
     stream(&mut cell, *trajectory, &cfg.physics, Phase::Reach);
-    let at_grasp = observe(&cell).unwrap();
+    let (step, at_grasp) = decide(&mut machine, &mut cell, &cfg.physics);
     let expected = machine.records()[0].expected_width;
     assert_eq!(check_grasp(&at_grasp.grippers, &expected, &p), Ok(()), "both hold at the grasp: {:?}", at_grasp.grippers);
-    let Step::Stream { phase: Phase::Liftoff, trajectory } = machine.phase_done(&at_grasp) else { panic!("lift-off after a good grasp") };
+    let Step::Stream { phase: Phase::Liftoff, trajectory } = step else { panic!("lift-off after a good grasp") };
     // gripper b lets go, as a gripper that lost its part
     cell.set_gripper(1, GripperAction::Open { speed: 0.1 });
     stream(&mut cell, *trajectory, &cfg.physics, Phase::Liftoff);
-    let at_liftoff = observe(&cell).unwrap();
+    let (step, at_liftoff) = decide(&mut machine, &mut cell, &cfg.physics);
     let verdict = check_liftoff(&at_grasp, &at_liftoff, &p);
     assert!(matches!(verdict, Err(AttemptEnd::LostAtLiftoff { arm: control::cell::ArmId::B, .. })), "{verdict:?}, {:?}", at_liftoff.grippers);
     assert!(at_liftoff.grippers[0].object_detected, "gripper a still holds: {:?}", at_liftoff.grippers[0]);
     // the machine: set down, release, then the next grasp from where the arms are
-    let Step::Stream { phase: Phase::SetDown, trajectory } = machine.phase_done(&at_liftoff) else { panic!("set down after a failed lift-off") };
+    let Step::Stream { phase: Phase::SetDown, trajectory } = step else { panic!("set down after a failed lift-off: {step:?}") };
     stream(&mut cell, *trajectory, &cfg.physics, Phase::SetDown);
     let end = observe(&cell).unwrap();
     assert!(end.grippers.iter().all(|g| !g.object_detected), "released: {:?}", end.grippers);
