@@ -11,6 +11,9 @@
 //! thread rather than one per node: liblcm's memq provider is a queue per
 //! `lcm_t`, so nodes on one in-process bus share one instance, and a fixed order
 //! is what makes the result repeatable. `chairlift-sim episode --bus memq` runs it.
+//!
+//! Retries are the controller's ([`control::attempt`], driven by the gripper
+//! states the robot node publishes); [`MemqEpisode::attempts`] holds its records.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -66,6 +69,8 @@ pub struct MemqEpisode {
     pub sim_seconds: f64,
     pub setpoints: u64,
     pub wall_seconds: f64,
+    /// The controller's executed grasps and why each ended.
+    pub attempts: Vec<control::attempt::AttemptRecord>,
 }
 
 /// Run one episode of `chair` with the node set on one `memq://` bus, stepped
@@ -99,6 +104,7 @@ pub fn run_memq_episode(
         plan: PlanConfig { rate_hz: 125.0, ..PlanConfig::default() },
         watchdog: Duration::from_millis(50),
         clock: Clock::Robot,
+        checks: control::attempt::CheckParams::default(),
     };
     let mut control = ControlNode::new(&mut lcm, CellScene::ur10_cell(None), copts).map_err(|e| MemqError::Setup(e.to_string()))?;
 
@@ -169,6 +175,7 @@ pub fn run_memq_episode(
         sim_seconds: robot.cell().time(),
         setpoints: control.summary().setpoints,
         wall_seconds: wall.elapsed().as_secs_f64(),
+        attempts: control.attempts().to_vec(),
     })
 }
 
