@@ -306,6 +306,7 @@ fn winding_number(surface: &[Triangle], p: &Point3<f64>) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(non_snake_case)]
 mod tests {
     use super::*;
     use nalgebra::Isometry3;
