@@ -30,9 +30,15 @@
 //! 4. [`rank`]: each survivor gets the UR10 cell's reachability
 //!    ([`control::reach::assess_dual`]: nearest arm, IK within limits, arm
 //!    collisions with the reconstructed chair, floor and other arm along approach
-//!    and lift) and Q_reach. Ranking score = Q + `w_reach` · Q_reach; reachable
-//!    grasps first, then unreachable ones (or these are removed when
-//!    `only_reachable`).
+//!    and lift) and Q_reach, the check against the observed cloud
+//!    ([`crate::transfer::observed`]: open gripper clear of the observed points
+//!    at the pre-grasp, along the approach and at the grasp, observed points
+//!    between the pads) and the robustness test ([`crate::transfer::robust`],
+//!    shift sized to the fit). Ranking score = Q + `w_reach` · Q_reach; order:
+//!    reachable first, within that grasps clear of the observation first, then
+//!    robust ones, then by score (unreachable ones are removed when
+//!    `only_reachable`). Failing grasps are ranked last, never dropped: a chair
+//!    with only failing grasps is still tried.
 //!
 //! Decision (DESIGN.md is silent): Q and Q_reach are added with weight 1 — both
 //! are O(1) numbers (Q ≈ 0.5·distance/diagonal + v1, Q_reach in [0, 1]).
@@ -57,7 +63,8 @@ use crate::hypothesis::collision::grippers_collide;
 use crate::hypothesis::{close_fingers, ChairCollider};
 use crate::synthesis::{ArmGrasp, DualGrasp};
 use crate::gripper::GripperParams;
-use crate::transfer::robust::tolerates_shift;
+use crate::transfer::observed::{ObservedCheck, ObservedCloud, ObservedCounts, ObservedParams};
+use crate::transfer::robust::{tolerates_closing_shift, tolerates_shift, FitShift};
 use crate::transfer::{transfer_pose, warp_mesh, Warp, WarpOrder};
 
 /// The cameras of DESIGN.md §1 (world frame).
@@ -120,8 +127,17 @@ pub struct DetectParams {
     pub only_reachable: bool,
     /// Registration error (m) a grasp must tolerate to rank before the others of
     /// its reachability (0: no check). Measured: grasps at a part's edge closed on
-    /// the reconstruction and on air on the true chair.
+    /// the reconstruction and on air on the true chair. Used as it is only when
+    /// `robust_fit` is `None` (the fixed shift, kept for comparison).
     pub robust_shift: f64,
+    /// The shift sized to the detection's estimated surface fit
+    /// ([`FitShift::shift`] of `RegistrationReport::fit_surface`); `None`: the
+    /// fixed `robust_shift`.
+    pub robust_fit: Option<FitShift>,
+    /// Check every transferred grasp against the observed cloud
+    /// ([`crate::transfer::observed`]); failing grasps are ranked after the
+    /// passing ones of their reachability. `None`: off.
+    pub observed: Option<ObservedParams>,
 }
 
 impl Default for DetectParams {
@@ -146,6 +162,8 @@ impl Default for DetectParams {
             w_reach: 1.0,
             only_reachable: false,
             robust_shift: 0.008,
+            robust_fit: Some(FitShift::default()),
+            observed: Some(ObservedParams::default()),
         }
     }
 }
@@ -232,8 +250,10 @@ pub struct DetectedGrasp {
     pub template_rank: usize,
     pub reach: Option<DualReach>,
     /// Both grippers still close on the reconstruction with their TCPs shifted by
-    /// ±`DetectParams::robust_shift` (`transfer::robust`); false when the check is off.
+    /// ±[`DetectResult::robust_shift`] (`transfer::robust`); false when the check is off.
     pub robust: bool,
+    /// The check against the observed cloud (`None`: off).
+    pub observed: Option<ObservedCheck>,
     /// Ranking score: Q + w_reach · Q_reach.
     pub score: f64,
 }
@@ -241,6 +261,10 @@ pub struct DetectedGrasp {
 impl DetectedGrasp {
     pub fn reachable(&self) -> bool {
         self.reach.as_ref().is_some_and(|r| r.reachable)
+    }
+    /// Clear of the observed cloud with observed points between its pads (true when the check is off).
+    pub fn observed_clear(&self) -> bool {
+        self.observed.as_ref().is_none_or(|o| o.clear())
     }
     /// The assigned arm of each of the two grippers.
     pub fn arms(&self) -> [Option<ArmId>; 2] {
@@ -271,6 +295,10 @@ pub struct DetectResult {
     /// Ranked: reachable first, then by score.
     pub grasps: Vec<DetectedGrasp>,
     pub dropped: DropCounts,
+    /// How many grasps the check against the observed cloud demoted, by check.
+    pub observed: ObservedCounts,
+    /// The TCP shift (m) the robustness test used ([`DetectParams::robust_fit`]).
+    pub robust_shift: f64,
     /// The chosen template's cloud after registration (template order, every point).
     pub warped_cloud: Vec<Point3<f64>>,
     /// Per template point: false when its part was judged absent.
@@ -351,6 +379,12 @@ fn validate(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams) 
     }
     if !(p.robust_shift.is_finite() && (0.0..=0.05).contains(&p.robust_shift)) {
         return Err(DetectError::Parameter(format!("robust_shift = {} m must be in [0, 0.05]", p.robust_shift)));
+    }
+    if let Some(f) = &p.robust_fit {
+        f.validate().map_err(DetectError::Parameter)?;
+    }
+    if let Some(o) = &p.observed {
+        o.validate().map_err(DetectError::Parameter)?;
     }
     if !(p.match_tie.is_finite() && p.match_tie >= 0.0) {
         return Err(DetectError::Parameter(format!("match_tie = {} must be non-negative", p.match_tie)));
@@ -720,15 +754,25 @@ fn transfer_dual(g: &DualGrasp, t: &Template, warp: &Warp, collider: &ChairColli
     Ok(DualGrasp { q, v1: quality.v1, epsilon: quality.epsilon, arms: [a0, a1] })
 }
 
-/// Step 4: reachability, score, order.
+/// What step 4 checks each grasp against besides the reconstruction.
+struct RankInputs<'a> {
+    /// The observed cloud's tree (`None`: the observed check is off).
+    observed: Option<&'a ObservedCloud>,
+    /// TCP shift of the robustness test (m; 0: off).
+    shift: f64,
+}
+
+/// Step 4: reachability, the observed check, robustness, score, order.
 fn rank(
     grasps: Vec<(usize, DualGrasp)>,
     recon: &geometry::TriMesh,
     collider: &ChairCollider,
     gripper: &GripperParams,
     p: &DetectParams,
+    inputs: &RankInputs,
     dropped: &mut DropCounts,
-) -> Result<Vec<DetectedGrasp>, DetectError> {
+) -> Result<(Vec<DetectedGrasp>, ObservedCounts), DetectError> {
+    let mut observed_counts = ObservedCounts::default();
     let mut out: Vec<DetectedGrasp> = match &p.reach {
         Some(cfg) => {
             let obstacle = ChairObstacle::from_mesh(recon).map_err(|e| DetectError::Template { name: "reconstruction".into(), message: e.to_string() })?;
@@ -738,18 +782,33 @@ fn rank(
                 .map(|(rank, g)| {
                     let reach = assess_dual(&scene, &[g.arms[0].X_WG, g.arms[1].X_WG], [None, None], cfg);
                     let score = g.q + p.w_reach * reach.q_reach;
-                    DetectedGrasp { grasp: g, template_rank: rank, reach: Some(reach), robust: false, score }
+                    DetectedGrasp { grasp: g, template_rank: rank, reach: Some(reach), robust: false, observed: None, score }
                 })
                 .collect()
         }
-        None => grasps.into_iter().map(|(rank, g)| DetectedGrasp { score: g.q, grasp: g, template_rank: rank, reach: None, robust: false }).collect(),
+        None => grasps.into_iter().map(|(rank, g)| DetectedGrasp { score: g.q, grasp: g, template_rank: rank, reach: None, robust: false, observed: None }).collect(),
     };
-    if p.robust_shift > 0.0 {
-        out.par_iter_mut().for_each(|g| g.robust = tolerates_shift(collider, gripper, &g.grasp, p.robust_shift));
+    if let (Some(cloud), Some(op)) = (inputs.observed, &p.observed) {
+        let t = Instant::now();
+        // the controller's approach: pre-grasp this far back along the TCP's -z
+        let back = p.reach.unwrap_or_default().pregrasp_distance;
+        out.par_iter_mut().for_each(|g| g.observed = Some(cloud.check(gripper, &g.grasp, back, op)));
+        for g in &out {
+            if let Some(c) = &g.observed {
+                observed_counts.add(c);
+            }
+        }
+        observed_counts.seconds += t.elapsed().as_secs_f64();
+    }
+    let shift = inputs.shift;
+    let along_closing = p.robust_fit.is_some_and(|f| f.along_closing);
+    if shift > 0.0 {
+        out.par_iter_mut().for_each(|g| g.robust = tolerates_shift(collider, gripper, &g.grasp, shift) && (!along_closing || tolerates_closing_shift(collider, gripper, &g.grasp, shift)));
     }
     out.sort_by(|a, b| {
         b.reachable()
             .cmp(&a.reachable())
+            .then(b.observed_clear().cmp(&a.observed_clear()))
             .then(b.robust.cmp(&a.robust))
             .then(b.score.total_cmp(&a.score))
             .then(a.template_rank.cmp(&b.template_rank))
@@ -759,7 +818,7 @@ fn rank(
         out.retain(|g| g.reachable());
         dropped.unreachable = before - out.len();
     }
-    Ok(out)
+    Ok((out, observed_counts))
 }
 
 /// Detect dual grasps on an observed object cloud (world frame) from a database.
@@ -803,7 +862,18 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
     }
     let t2 = Instant::now();
 
-    let grasps = rank(kept, &recon, &collider, &t.gripper, p, &mut dropped)?;
+    let t_obs = Instant::now();
+    let cloud = p.observed.map(|_| ObservedCloud::new(observed));
+    let tree_seconds = t_obs.elapsed().as_secs_f64();
+    let shift = match &p.robust_fit {
+        Some(f) => f.shift(m.registration.fit_surface),
+        None => p.robust_shift,
+    };
+    let inputs = RankInputs { observed: cloud.as_ref(), shift };
+    let (grasps, mut observed_counts) = rank(kept, &recon, &collider, &t.gripper, p, &inputs, &mut dropped)?;
+    if observed_counts.checked > 0 {
+        observed_counts.seconds += tree_seconds;
+    }
     let t3 = Instant::now();
     let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
     Ok(DetectResult {
@@ -813,6 +883,8 @@ pub fn detect(templates: &[Template], observed: &[Point3<f64>], p: &DetectParams
         registration: m.registration,
         grasps,
         dropped,
+        observed: observed_counts,
+        robust_shift: shift,
         warped_cloud: m.warped,
         present: m.judged.present,
         reconstruction: recon,

@@ -418,7 +418,7 @@ mod tests {
             .map(|(k, &(i, j))| {
                 let g = DualGrasp { q: 0.5 - 0.1 * k as f64, v1: 0.01, epsilon: 0.02, arms: [arm(&rim[i]), arm(&rim[j])] };
                 let reach = assess_dual(&scene, &[rim[i], rim[j]], [None, None], &cfg);
-                DetectedGrasp { score: g.q + reach.q_reach, grasp: g, template_rank: k, reach: Some(reach), robust: true }
+                DetectedGrasp { score: g.q + reach.q_reach, grasp: g, template_rank: k, reach: Some(reach), robust: true, observed: None }
             })
             .collect();
         // a real (cheap) detection for everything but the grasps: the template

@@ -2,8 +2,11 @@
 //! observed object cloud (DESIGN.md §6). JSON keys: `template`, `registration`
 //! (iterations, sigma2, seconds, residual, fit, fit_visible, fit_surface, coverage,
 //! confidence, accepted, refined),
-//! `grasps` (ranked; the show-db shape plus `reach`, `score`, `template_rank`),
-//! `dropped`, `scores` (every template), `seconds` (per step).
+//! `grasps` (ranked; the show-db shape plus `reach`, `score`, `template_rank`,
+//! `robust`, `observed` {outcome, grippers[].{pre_grasp, approach, grasp, between}}),
+//! `dropped`, `observed` (grasps demoted by the check against the observed
+//! cloud: checked, clear, pre_grasp, approach, grasp, empty_between_pads,
+//! seconds), `robust_shift` (m), `scores` (every template), `seconds` (per step).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -52,6 +55,7 @@ pub fn result_json(r: &DetectResult) -> Value {
             v["score"] = json!(g.score);
             v["template_rank"] = json!(g.template_rank);
             v["robust"] = json!(g.robust);
+            v["observed"] = serde_json::to_value(g.observed).unwrap_or(Value::Null);
             v["reachable"] = json!(g.reach.as_ref().map(|x| x.reachable));
             v["q_reach"] = json!(g.reach.as_ref().map(|x| x.q_reach));
             v["reach"] = serde_json::to_value(&g.reach).unwrap_or(Value::Null);
@@ -65,6 +69,8 @@ pub fn result_json(r: &DetectResult) -> Value {
         "grasps": grasps,
         "reachable": r.grasps.iter().filter(|g| g.reachable()).count(),
         "dropped": r.dropped,
+        "observed": r.observed,
+        "robust_shift": r.robust_shift,
         "seconds": r.seconds,
     })
 }
@@ -99,6 +105,12 @@ pub fn run(a: &DetectArgs) -> anyhow::Result<()> {
                 out,
                 "{} of {} grasps transferred (dropped: {} open collision, {} no contact, {} grippers collide, {} no force closure, {} degenerate, {} unreachable)",
                 r.grasps.len(), d.template_grasps, d.open_collision, d.no_contact, d.grippers_collide, d.no_force_closure, d.degenerate, d.unreachable
+            )?;
+            let o = &r.observed;
+            writeln!(
+                out,
+                "ranked last by the observed cloud: {} of {} (open gripper hits it at the pre-grasp {}, along the approach {}, at the grasp {}; nothing between the pads {}); {} robust to a {:.1} mm shift",
+                o.demoted(), o.checked, o.pre_grasp, o.approach, o.grasp, o.empty_between_pads, r.grasps.iter().filter(|g| g.robust).count(), r.robust_shift * 1e3
             )?;
             for (k, x) in r.grasps.iter().enumerate() {
                 let p: Vec<String> = x.grasp.arms.iter().map(|a| { let v = a.X_WG.translation.vector; format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z) }).collect();

@@ -114,6 +114,32 @@ pub struct DetectBenchArgs {
     /// (default: they are left out of the fit and the reconstruction).
     #[arg(long)]
     pub keep_absent_parts: bool,
+    /// Turn off detect's check of the grasps against the observed cloud (for comparison).
+    #[arg(long)]
+    pub no_observed_check: bool,
+    /// Margin (m) of the observed check (default: detect's own, 0.005).
+    #[arg(long)]
+    pub observed_margin: Option<f64>,
+    /// Observed points tolerated inside a gripper pose or its approach (default: detect's own, 1).
+    #[arg(long)]
+    pub observed_max_stray: Option<usize>,
+    /// Observed points required between each gripper's pads (default: detect's own, 1).
+    #[arg(long)]
+    pub observed_min_between: Option<usize>,
+    /// Use this fixed robustness shift (m) instead of the one sized to the fit (the former 0.008).
+    #[arg(long)]
+    pub robust_shift_fixed: Option<f64>,
+    /// Factor k of the fit-sized shift clamp(k · fit_surface, lo, hi) (default: detect's own, 1.5).
+    #[arg(long)]
+    pub robust_k: Option<f64>,
+    /// Bounds lo, hi (m) of the fit-sized shift (default: detect's own, 0.008 and 0.02).
+    #[arg(long)]
+    pub robust_lo: Option<f64>,
+    #[arg(long)]
+    pub robust_hi: Option<f64>,
+    /// Do not shift along the closing direction in the robustness test.
+    #[arg(long)]
+    pub no_closing_shift: bool,
     /// Machine-readable result on stdout: keys `rows`, `summary`.
     #[arg(long)]
     pub json: bool,
@@ -156,6 +182,20 @@ pub struct BenchRow {
     pub true_failures: [usize; 4],
     /// Whether the first-ranked grasp closes in force closure on the true chair (none: no grasp).
     pub first_force_closure_true: Option<bool>,
+    /// Whether the first-ranked grasp's open grippers pass from the pre-grasp
+    /// (0.15 m back) to the grasp without touching the TRUE chair (none: no grasp).
+    pub first_approach_free_true: Option<bool>,
+    /// Whether the first-ranked grasp is reachable (none: no grasp or reach not checked).
+    pub first_reachable: Option<bool>,
+    /// Whether the first-ranked grasp passed the check against the observed cloud.
+    pub first_observed_clear: Option<bool>,
+    /// Detect's check against the observed cloud: grasps demoted by each check.
+    pub observed: crate::transfer::observed::ObservedCounts,
+    /// Of the grasps clear of the observation, how many are in force closure on the true chair.
+    pub force_closure_true_clear: usize,
+    /// The robustness test's TCP shift (m) and how many grasps passed it.
+    pub robust_shift: f64,
+    pub robust: usize,
     /// Why template grasps were dropped on the reconstruction.
     pub dropped: crate::detect::DropCounts,
     /// Every template's matching criterion value (m), database order.
@@ -269,21 +309,27 @@ fn surface_centroid(mesh: &TriMesh) -> Point3<f64> {
     Point3::from(c / a.max(1e-300))
 }
 
-/// How many detected grasps close in force closure on the true chair: the opened
-/// gripper must not intersect it, both fingers must close onto it with their
-/// pads, and the four contacts must be in force closure (template friction,
-/// centre of mass at the true surface centroid).
-/// Returns the count, the failure counts and whether the first-ranked grasp (the
-/// one an episode executes first) is in force closure on the true chair.
-pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 4], Option<bool>)> {
+/// Whether the open gripper at `X_WG`, moved in along its z from `distance`
+/// back (the controller's straight approach), touches `collider` anywhere on
+/// the way: each box's sweep along z is the box lengthened by `distance`.
+pub fn approach_collides(collider: &ChairCollider, gripper: &crate::gripper::GripperParams, X_WG: &nalgebra::Isometry3<f64>, distance: f64) -> bool {
+    let id = nalgebra::Isometry3::identity();
+    gripper.open_boxes().iter().any(|(_, X_GB, c)| {
+        let swept = parry3d_f64::shape::Cuboid::new(c.half_extents + Vector3::new(0.0, 0.0, distance / 2.0));
+        let X = X_WG * nalgebra::Translation3::new(0.0, 0.0, -distance / 2.0) * X_GB;
+        parry3d_f64::query::intersection_test(&X, &swept, &id, &collider.mesh).unwrap_or(true)
+    })
+}
+
+/// Per detected grasp (rank order): 0 in force closure on the true chair,
+/// 1 + the failure index of [`force_closure_on_true`] otherwise.
+fn true_outcomes(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<Vec<usize>> {
     let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
     let com = surface_centroid(truth);
     let radius = truth.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
     let model = ContactModel { mu: t.contact_model.mu, com, r: radius };
     let gr = &t.gripper;
-    // 0 = in force closure, 1 + failure index otherwise
-    let outcome: Vec<usize> = r
-        .grasps
+    Ok(r.grasps
         .par_iter()
         .map(|g| {
             let mut contacts: Vec<Contact> = Vec::with_capacity(4);
@@ -299,7 +345,17 @@ pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) ->
             }
             if analyse_grasp(&contacts, &model).force_closure { 0 } else { 4 }
         })
-        .collect();
+        .collect())
+}
+
+/// How many detected grasps close in force closure on the true chair: the opened
+/// gripper must not intersect it, both fingers must close onto it with their
+/// pads, and the four contacts must be in force closure (template friction,
+/// centre of mass at the true surface centroid).
+/// Returns the count, the failure counts and whether the first-ranked grasp (the
+/// one an episode executes first) is in force closure on the true chair.
+pub fn force_closure_on_true(r: &DetectResult, t: &Template, truth: &TriMesh) -> anyhow::Result<(usize, [usize; 4], Option<bool>)> {
+    let outcome = true_outcomes(r, t, truth)?;
     let count = |k: usize| outcome.iter().filter(|o| **o == k).count();
     Ok((count(0), [count(1), count(2), count(3), count(4)], outcome.first().map(|o| *o == 0)))
 }
@@ -335,6 +391,15 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
     let parry = truth.to_parry();
     let g = &r.registration;
     let (force_closure_true, true_failures, first_force_closure_true) = force_closure_on_true(&r, t, truth)?;
+    let on_true = true_outcomes(&r, t, truth)?;
+    let pregrasp = p.reach.unwrap_or_default().pregrasp_distance;
+    let first_approach_free_true = match r.grasps.first() {
+        Some(g) => {
+            let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
+            Some(g.grasp.arms.iter().all(|a| !approach_collides(&collider, &t.gripper, &a.X_WG, pregrasp)))
+        }
+        None => None,
+    };
     Ok(BenchRow {
         chair: name.to_string(),
         template: r.template.clone(),
@@ -359,6 +424,13 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
         force_closure_true,
         true_failures,
         first_force_closure_true,
+        first_approach_free_true,
+        first_reachable: r.grasps.first().and_then(|g| g.reach.as_ref().map(|x| x.reachable)),
+        first_observed_clear: r.grasps.first().map(|g| g.observed_clear()),
+        observed: r.observed,
+        force_closure_true_clear: r.grasps.iter().zip(&on_true).filter(|(g, fc)| g.observed.is_some_and(|o| o.clear()) && **fc == 0).count(),
+        robust_shift: r.robust_shift,
+        robust: r.grasps.iter().filter(|g| g.robust).count(),
         dropped: r.dropped,
         scores: r.scores.iter().map(|s| (templates[s.template].name.clone(), s.criterion)).collect(),
         iterations: g.iterations,
@@ -382,6 +454,15 @@ pub fn parse_refine(s: &str) -> anyhow::Result<Vec<CpdParams>> {
         .collect()
 }
 
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 }
+}
+
 fn summary(rows: &[BenchRow]) -> serde_json::Value {
     let n = rows.len().max(1) as f64;
     let max_fit = rows.iter().map(|r| r.fit_true).fold(0.0, f64::max);
@@ -395,6 +476,14 @@ fn summary(rows: &[BenchRow]) -> serde_json::Value {
         "with_transferred_grasps": rows.iter().filter(|r| r.transferred > 0).count(),
         "with_force_closure_on_true": rows.iter().filter(|r| r.force_closure_true > 0).count(),
         "first_grasp_force_closure_on_true": rows.iter().filter(|r| r.first_force_closure_true == Some(true)).count(),
+        "first_grasp_force_closure_on_true_accepted": rows.iter().filter(|r| r.accepted && r.first_force_closure_true == Some(true)).count(),
+        "first_grasp_approach_free_on_true": rows.iter().filter(|r| r.first_approach_free_true == Some(true)).count(),
+        "first_grasp_held_and_free_on_true_accepted": rows.iter().filter(|r| r.accepted && r.first_force_closure_true == Some(true) && r.first_approach_free_true == Some(true)).count(),
+        "first_grasp_observed_clear": rows.iter().filter(|r| r.first_observed_clear == Some(true)).count(),
+        "observed_demoted": rows.iter().map(|r| r.observed.demoted()).sum::<usize>(),
+        "observed_checked": rows.iter().map(|r| r.observed.checked).sum::<usize>(),
+        "observed_seconds_max": rows.iter().map(|r| r.observed.seconds).fold(0.0, f64::max),
+        "seconds_median": median(rows.iter().map(|r| r.seconds).collect()),
         "seconds_mean": rows.iter().map(|r| r.seconds).sum::<f64>() / n,
     })
 }
@@ -460,6 +549,43 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
     if !a.reach {
         p.reach = None;
     }
+    if a.no_observed_check {
+        p.observed = None;
+    }
+    if let Some(o) = &mut p.observed {
+        if let Some(m) = a.observed_margin {
+            o.margin = m;
+        }
+        if let Some(n) = a.observed_max_stray {
+            o.max_stray = n;
+        }
+        if let Some(n) = a.observed_min_between {
+            o.min_between = n;
+        }
+        o.validate().map_err(|e| anyhow::anyhow!("--observed-margin: {e}"))?;
+    }
+    if let Some(s) = a.robust_shift_fixed {
+        if !(s.is_finite() && (0.0..=0.05).contains(&s)) {
+            bail!("--robust-shift-fixed {s}: must be in [0, 0.05] m");
+        }
+        p.robust_shift = s;
+        p.robust_fit = None;
+    }
+    if let Some(f) = &mut p.robust_fit {
+        if let Some(k) = a.robust_k {
+            f.k = k;
+        }
+        if let Some(lo) = a.robust_lo {
+            f.lo = lo;
+        }
+        if let Some(hi) = a.robust_hi {
+            f.hi = hi;
+        }
+        if a.no_closing_shift {
+            f.along_closing = false;
+        }
+        f.validate().map_err(|e| anyhow::anyhow!("--robust-k/--robust-lo/--robust-hi: {e}"))?;
+    }
     let bar = super::progress_bar(chairs.len() as u64, "detect-bench");
     let mut rows = Vec::with_capacity(chairs.len());
     for (name, mesh) in &chairs {
@@ -481,14 +607,18 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         if a.json {
             writeln!(out, "{}", json!({ "rows": rows, "summary": summary(&rows) }))?;
         } else {
-            writeln!(out, "| chair | cloud | template | parts absent (points) | fit vs true mm | fit estimate mm | coverage | confidence | accepted | grasps transferred (FC on reconstruction) | of those FC on true chair | s |")?;
-            writeln!(out, "|---|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|")?;
+            writeln!(out, "| chair | cloud | template | parts absent (points) | fit vs true mm | fit estimate mm | coverage | confidence | accepted | grasps transferred (FC on reconstruction) | of those FC on true chair | observed: demoted pre-grasp / approach / grasp / empty pads | FC on true of the clear ones | shift mm | robust | 1st: observed clear / FC on true / approach free on true | s |")?;
+            writeln!(out, "|---|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|---:|---:|---:|---|---:|")?;
+            let yn = |b: Option<bool>| match b { Some(true) => "yes", Some(false) => "no", None => "-" };
             for r in &rows {
+                let o = &r.observed;
+                let obs = if o.checked == 0 { "off".to_string() } else { format!("{} / {} / {} / {}", o.pre_grasp, o.approach, o.grasp, o.empty_between_pads) };
                 writeln!(
                     out,
-                    "| {} | {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {:.2} |",
+                    "| {} | {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} / {} | {} | {} | {} | {:.1} | {} | {} / {} / {} | {:.2} |",
                     r.chair, r.observation, r.template, absent(r), r.fit_true * 1e3, r.fit_surface * 1e3, r.coverage, r.confidence, if r.accepted { "yes" } else { "REFUSED" },
-                    r.transferred, r.template_grasps, r.force_closure_true, r.seconds
+                    r.transferred, r.template_grasps, r.force_closure_true, obs, r.force_closure_true_clear, r.robust_shift * 1e3, r.robust,
+                    yn(r.first_observed_clear), yn(r.first_force_closure_true), yn(r.first_approach_free_true), r.seconds
                 )?;
             }
             writeln!(out, "{}", summary(&rows))?;

@@ -9,8 +9,13 @@
 //! - [`reconstruct`]: the observed chair's mesh as the template mesh warped by
 //!   F, and its distance to a true surface.
 //! - [`robust`]: whether a transferred grasp still closes with its TCP shifted
-//!   by the registration's error.
+//!   by the registration's error, and how large that error is taken to be
+//!   (sized to the detection's estimated surface fit).
+//! - [`observed`]: whether a transferred grasp agrees with what the cameras
+//!   saw: the open gripper clear of the observed cloud at the pre-grasp, along
+//!   the approach and at the grasp, and observed points between its pads.
 
+pub mod observed;
 pub mod orientation;
 pub mod reconstruct;
 pub mod robust;
