@@ -1023,6 +1023,66 @@ mod tests {
         assert!(robust < 0.006, "template points moved {robust} m on average");
     }
 
+    /// The ranking against a constructed scene: the reconstruction is a 4 cm
+    /// bar 0.8 m tall; the cameras saw the bar only up to 0.6 m and, beside it,
+    /// a bracket the reconstruction lacks (a blob of points where one grasp's
+    /// open pad passes in the last 5 cm of its approach). Three dual grasps on
+    /// the bar, all closing on the reconstruction: the clean one has the
+    /// lowest Q; the one sweeping through the bracket and the one whose pads
+    /// close above the observed bar (on nothing) rank after it, and the counts say why.
+    #[test]
+    fn grasps_the_observation_contradicts_are_ranked_after_the_clean_one() {
+        let (v, t) = crate::transfer::reconstruct::box_mesh(Point3::new(-0.02, -0.02, 0.0), Point3::new(0.02, 0.02, 0.8));
+        let recon = geometry::TriMesh { vertices: v, triangles: t };
+        let collider = ChairCollider::new(&recon).unwrap();
+        let gripper = GripperParams::robotiq_2f140();
+        // approach along world +x, closing along world y, TCP x = world -z
+        let R = nalgebra::UnitQuaternion::from_basis_unchecked(&[-Vector3::z(), Vector3::y(), Vector3::x()]);
+        let at = |z: f64| nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(0.0, 0.0, z), R);
+        let dual = |z: [f64; 2], q: f64| {
+            let arms = z.map(|z| {
+                let X_WG = at(z);
+                let (contacts, closed_y) = close_fingers(&collider, &gripper, &X_WG).expect("closes on the reconstruction");
+                ArmGrasp { X_WG, contacts, closed_y }
+            });
+            DualGrasp { q, v1: 0.0, epsilon: 0.0, arms }
+        };
+        let clean = dual([0.10, 0.40], 0.3);
+        let through_bracket = dual([0.15, 0.45], 0.5);
+        let on_air = dual([0.20, 0.70], 0.4);
+        // the observed cloud: the bar's surface on a 1 cm grid up to 0.6 m, and the bracket
+        let mut observed = Vec::new();
+        for k in 0..=60 {
+            for i in -2..=2 {
+                for j in -2..=2 {
+                    if i == -2 || i == 2 || j == -2 || j == 2 {
+                        observed.push(Point3::new(i as f64 * 0.01, j as f64 * 0.01, k as f64 * 0.01));
+                    }
+                }
+            }
+        }
+        let bracket = at(0.45) * Point3::new(0.0, gripper.max_opening / 2.0 - 0.002, -0.05);
+        observed.extend((0..27).map(|i| bracket + Vector3::new((i % 3) as f64 - 1.0, ((i / 3) % 3) as f64 - 1.0, (i / 9) as f64 - 1.0) * 0.004));
+        let grasps = vec![(0, through_bracket), (1, on_air), (2, clean)];
+        let p = DetectParams { reach: None, robust_fit: None, robust_shift: 0.0, ..Default::default() };
+        let cloud = ObservedCloud::new(&observed);
+        let mut dropped = DropCounts::default();
+        let (ranked, counts) = rank(grasps.clone(), &recon, &collider, &gripper, &p, &RankInputs { observed: Some(&cloud), shift: 0.0 }, &mut dropped).unwrap();
+        let order: Vec<usize> = ranked.iter().map(|g| g.template_rank).collect();
+        assert_eq!(order, vec![2, 0, 1], "clean first, then by score");
+        assert!(ranked[0].observed_clear() && !ranked[1].observed_clear() && !ranked[2].observed_clear());
+        assert_eq!(ranked[1].observed.map(|o| o.outcome), Some(crate::transfer::observed::ObservedOutcome::Approach));
+        assert_eq!(ranked[2].observed.map(|o| o.outcome), Some(crate::transfer::observed::ObservedOutcome::EmptyBetweenPads));
+        assert_eq!((counts.checked, counts.clear, counts.approach, counts.empty_between_pads, counts.pre_grasp, counts.grasp), (3, 1, 1, 1, 0, 0));
+        // nothing is dropped: all three are still there to be tried
+        assert_eq!(ranked.len(), 3);
+        // without the check the order is by Q alone
+        let off = DetectParams { observed: None, ..p };
+        let (ranked, counts) = rank(grasps, &recon, &collider, &gripper, &off, &RankInputs { observed: None, shift: 0.0 }, &mut dropped).unwrap();
+        assert_eq!(ranked.iter().map(|g| g.template_rank).collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert_eq!(counts.checked, 0);
+    }
+
     #[test]
     fn footprint_shift_is_the_bounding_box_centre_offset_in_xy() {
         let t = [Point3::new(-0.2, -0.1, 0.0), Point3::new(0.2, 0.3, 0.9)];
