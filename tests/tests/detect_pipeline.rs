@@ -89,7 +89,9 @@ fn unseen_dining_chair_gets_the_dining_template_and_closed_reachable_grasps() {
         }
         if k > 0 {
             let prev = &r.grasps[k - 1];
-            assert!((prev.reachable() && !g.reachable()) || (prev.reachable() == g.reachable() && prev.score >= g.score), "grasp {k} out of order");
+            // detect's order: reachable, then clear of the observed cloud, then robust, then score
+            let key = |x: &grasping::detect::DetectedGrasp| (x.reachable(), x.observed_clear(), x.robust);
+            assert!(key(prev) > key(g) || (key(prev) == key(g) && prev.score >= g.score), "grasp {k} out of order");
             let reach = g.reach.as_ref().unwrap();
             assert!((g.score - (g.grasp.q + reach.q_reach)).abs() < 1e-12);
         }

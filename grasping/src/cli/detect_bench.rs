@@ -193,6 +193,17 @@ pub struct BenchRow {
     pub observed: crate::transfer::observed::ObservedCounts,
     /// Of the grasps clear of the observation, how many are in force closure on the true chair.
     pub force_closure_true_clear: usize,
+    /// Of the grasps the observed check demoted, how many are in force closure
+    /// on the true chair, by check: [pre-grasp, approach, grasp, empty between pads].
+    pub force_closure_true_demoted: [usize; 4],
+    /// Grasps whose open grippers approach from the pre-grasp without touching
+    /// the true chair, all and of those clear of the observation.
+    pub approach_free_true: usize,
+    pub approach_free_true_clear: usize,
+    /// Grasps in force closure on the true chair AND approaching it freely ("good on
+    /// the true chair"), all and of those clear of the observation.
+    pub good_true: usize,
+    pub good_true_clear: usize,
     /// The robustness test's TCP shift (m) and how many grasps passed it.
     pub robust_shift: f64,
     pub robust: usize,
@@ -393,13 +404,24 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
     let (force_closure_true, true_failures, first_force_closure_true) = force_closure_on_true(&r, t, truth)?;
     let on_true = true_outcomes(&r, t, truth)?;
     let pregrasp = p.reach.unwrap_or_default().pregrasp_distance;
-    let first_approach_free_true = match r.grasps.first() {
-        Some(g) => {
-            let collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
-            Some(g.grasp.arms.iter().all(|a| !approach_collides(&collider, &t.gripper, &a.X_WG, pregrasp)))
-        }
-        None => None,
-    };
+    let true_collider = ChairCollider::new(truth).map_err(|e| anyhow::anyhow!("true mesh: {e}"))?;
+    let free_true: Vec<bool> = r.grasps.par_iter().map(|g| g.grasp.arms.iter().all(|a| !approach_collides(&true_collider, &t.gripper, &a.X_WG, pregrasp))).collect();
+    let first_approach_free_true = free_true.first().copied();
+    let clear: Vec<bool> = r.grasps.iter().map(|g| g.observed.is_some_and(|o| o.clear())).collect();
+    let mut fc_demoted = [0usize; 4];
+    for (g, fc) in r.grasps.iter().zip(&on_true) {
+        use crate::transfer::observed::ObservedOutcome as O;
+        let k = match g.observed.map(|o| o.outcome) {
+            Some(O::PreGrasp) => 0,
+            Some(O::Approach) => 1,
+            Some(O::Grasp) => 2,
+            Some(O::EmptyBetweenPads) => 3,
+            _ => continue,
+        };
+        fc_demoted[k] += (*fc == 0) as usize;
+    }
+    let good: Vec<bool> = on_true.iter().zip(&free_true).map(|(fc, free)| *fc == 0 && *free).collect();
+    let both = |a: &[bool], b: &[bool]| a.iter().zip(b).filter(|(x, y)| **x && **y).count();
     Ok(BenchRow {
         chair: name.to_string(),
         template: r.template.clone(),
@@ -429,6 +451,11 @@ pub fn bench_chair(name: &str, truth: &TriMesh, templates: &[Template], p: &Dete
         first_observed_clear: r.grasps.first().map(|g| g.observed_clear()),
         observed: r.observed,
         force_closure_true_clear: r.grasps.iter().zip(&on_true).filter(|(g, fc)| g.observed.is_some_and(|o| o.clear()) && **fc == 0).count(),
+        force_closure_true_demoted: fc_demoted,
+        approach_free_true: free_true.iter().filter(|x| **x).count(),
+        approach_free_true_clear: both(&free_true, &clear),
+        good_true: good.iter().filter(|x| **x).count(),
+        good_true_clear: both(&good, &clear),
         robust_shift: r.robust_shift,
         robust: r.grasps.iter().filter(|g| g.robust).count(),
         dropped: r.dropped,
