@@ -137,9 +137,9 @@ pub struct DetectBenchArgs {
     pub robust_lo: Option<f64>,
     #[arg(long)]
     pub robust_hi: Option<f64>,
-    /// Do not shift along the closing direction in the robustness test.
+    /// Also shift along the closing direction in the robustness test (off by default).
     #[arg(long)]
-    pub no_closing_shift: bool,
+    pub closing_shift: bool,
     /// Machine-readable result on stdout: keys `rows`, `summary`.
     #[arg(long)]
     pub json: bool,
@@ -608,8 +608,8 @@ pub fn run(a: &DetectBenchArgs) -> anyhow::Result<()> {
         if let Some(hi) = a.robust_hi {
             f.hi = hi;
         }
-        if a.no_closing_shift {
-            f.along_closing = false;
+        if a.closing_shift {
+            f.along_closing = true;
         }
         f.validate().map_err(|e| anyhow::anyhow!("--robust-k/--robust-lo/--robust-hi: {e}"))?;
     }

@@ -22,7 +22,8 @@
 //! Along the closing direction y a shift does not stop the fingers (each
 //! closes until it touches), but the opened pads must still clear the part:
 //! with the part `shift` off to one side, a part thicker than the opening less
-//! twice the shift collides ([`tolerates_closing_shift`]).
+//! twice the shift collides ([`tolerates_closing_shift`]; optional, off by
+//! default, see [`FitShift::along_closing`]).
 #![allow(non_snake_case)]
 
 use crate::gripper::GripperParams;
@@ -54,12 +55,18 @@ pub struct FitShift {
     /// tolerates it and the test stops telling grasps apart.
     pub hi: f64,
     /// Also shift along the closing direction ([`tolerates_closing_shift`]).
+    /// Default off: measured with `detect-bench` (grasping/README.md), at
+    /// shifts near `hi` it left no grasp robust on ikea_ivar, and the first
+    /// grasp was in force closure on the true chair on one accepted chair fewer
+    /// (15 of 23 against 16). The surface fit measures the error along the
+    /// surface normal, which is the closing direction of a pinch, so it is
+    /// already the smaller error there.
     pub along_closing: bool,
 }
 
 impl Default for FitShift {
     fn default() -> Self {
-        FitShift { k: 1.5, lo: 0.008, hi: 0.02, along_closing: true }
+        FitShift { k: 1.5, lo: 0.008, hi: 0.02, along_closing: false }
     }
 }
 
