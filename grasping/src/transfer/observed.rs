@@ -41,17 +41,20 @@ use crate::synthesis::DualGrasp;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObservedParams {
     /// Every gripper box is inflated by this much (m). Default 0.005: the
-    /// depth noise at the cameras' range (1.2-3 mm) plus a little; larger
-    /// margins start to demote grasps whose open pads pass close to the part
-    /// they are meant to take (the open pads clear a 3 cm leg by 5.3 cm).
+    /// depth noise at the cameras' range (1.2-3 mm) plus a little. Measured
+    /// with `detect-bench` (grasping/README.md): 10 and 15 mm gave the same
+    /// first grasps in force closure on the true chairs as 5 mm but demoted
+    /// two and three times as many grasps that do hold there (97 and 135
+    /// against 47 of 868); 0 mm gave one chair fewer.
     pub margin: f64,
     /// Observed points tolerated inside one gripper pose or its approach
     /// sweep before the grasp fails (noise). Default 1.
     pub max_stray: usize,
     /// Observed points required between the pads of each gripper. Default 1:
     /// at the segmentation's 2 cm voxels a pad's 30 × 40 mm footprint on a
-    /// seen face holds about two voxel centroids (measured counts in
-    /// grasping/README.md, "Checked against the observation").
+    /// seen face holds only one or two voxel centroids, so more would demote
+    /// good grasps; measured with `detect-bench`, 0 (off) gave one chair fewer
+    /// whose first grasp is in force closure on the true chair, 2 no gain.
     pub min_between: usize,
 }
 
