@@ -7,7 +7,7 @@ mod common;
 use common::side_grasp;
 use lcmtypes::channels;
 use lcmtypes::transport::Lcm;
-use lcmtypes::{DualGrasp, DualGraspSet, GripperCommand, JointSetpoint, JointState};
+use lcmtypes::{DualGrasp, DualGraspSet, GripperCommand, GripperState, JointSetpoint, JointState};
 use nalgebra::{Point3, Vector3};
 use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
@@ -39,7 +39,10 @@ struct Robot {
 }
 
 /// Runs the process and a robot that echoes every setpoint as the joint state
-/// until `silent_after` setpoints (then it stops publishing joint states).
+/// until `silent_after` setpoints (then it stops publishing joint states), and
+/// reports its grippers as a 2F-140 on a 40 mm part would: closed means stopped on
+/// an object at 40 mm, open means 140 mm and no object (the controller checks both
+/// grippers before it lifts).
 fn session(port: u16, silent_after: usize, abort_after: usize) -> (Robot, serde_json::Value) {
     let url = format!("udpm://239.255.76.67:{port}?ttl=0");
     let mut child = Command::new(env!("CARGO_BIN_EXE_chairlift-control"))
@@ -58,9 +61,19 @@ fn session(port: u16, silent_after: usize, abort_after: usize) -> (Robot, serde_
         })
         .unwrap();
     }
+    let closed: Arc<Mutex<[bool; 2]>> = Default::default();
     for name in [channels::GRIPPER_COMMAND_A, channels::GRIPPER_COMMAND_B] {
-        let g = robot.grippers.clone();
-        lcm.subscribe(&format!("T_{name}"), move |_, m: GripperCommand| g.lock().unwrap().push(m)).unwrap();
+        let (g, c) = (robot.grippers.clone(), closed.clone());
+        lcm.subscribe(&format!("T_{name}"), move |_, m: GripperCommand| {
+            let i = usize::from(m.arm == "b");
+            match m.action {
+                GripperCommand::ACTION_CLOSE => c.lock().unwrap()[i] = true,
+                GripperCommand::ACTION_OPEN => c.lock().unwrap()[i] = false,
+                _ => {}
+            }
+            g.lock().unwrap().push(m);
+        })
+        .unwrap();
     }
     let sel = robot.selected.clone();
     lcm.subscribe(&format!("T_{}", channels::GRASP_SELECTED), move |_, _m: DualGrasp| *sel.lock().unwrap() += 1).unwrap();
@@ -81,6 +94,10 @@ fn session(port: u16, silent_after: usize, abort_after: usize) -> (Robot, serde_
                 let js = JointState { arm: m.arm.clone(), position: m.position, velocity: m.velocity, ..Default::default() };
                 let name = if m.arm == "a" { channels::JOINT_STATE_A } else { channels::JOINT_STATE_B };
                 lcm.publish(&format!("T_{name}"), &js).unwrap();
+                let holds = closed.lock().unwrap()[usize::from(m.arm == "b")];
+                let gs = GripperState { arm: m.arm.clone(), width: if holds { 0.04 } else { 0.14 }, object_detected: holds, ..Default::default() };
+                let name = if m.arm == "a" { channels::GRIPPER_STATE_A } else { channels::GRIPPER_STATE_B };
+                lcm.publish(&format!("T_{name}"), &gs).unwrap();
             }
         }
         if echoed > abort_after && !aborted {
