@@ -126,7 +126,7 @@ mod tests {
     /// the mean over every template point (hidden parts included); the JSON row
     /// keeps both keys.
     fn attempt(number: usize, rank: usize, end: AttemptEnd) -> AttemptRecord {
-        AttemptRecord { number, rank, expected_width: [0.03; 2], at_grasp: None, at_liftoff: None, rise: None, reason: end.reason(), end: Some(end) }
+        AttemptRecord { number, rank, expected_width: [0.03; 2], at_grasp: None, at_liftoff: None, rise: None, reason: end.reason(), end: Some(end), look: 1, chair_moved: None }
     }
 
     #[test]

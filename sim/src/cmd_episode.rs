@@ -49,6 +49,11 @@ pub struct Common {
     /// Chair mass (kg).
     #[arg(long, default_value_t = 6.0)]
     pub mass: f64,
+    /// After a failed attempt, look again (sense, segment, detect the chair where
+    /// it now stands) and plan the next grasp from the new detection (`true`), or
+    /// take the next grasp of the first detection (`false`).
+    #[arg(long, default_value_t = sim::episode::runner::RELOOK_DEFAULT, action = clap::ArgAction::Set)]
+    pub relook: bool,
 }
 
 impl Common {
@@ -56,7 +61,7 @@ impl Common {
     pub fn load(&self) -> Result<(Vec<grasping::database::Template>, EpisodeConfig)> {
         check_mass(self.mass)?;
         let templates = grasping::database::load(&self.db).with_context(|| format!("--db {}", self.db.display()))?;
-        Ok((templates, EpisodeConfig { seed: self.seed, ..Default::default() }))
+        Ok((templates, EpisodeConfig { seed: self.seed, relook: self.relook, ..Default::default() }))
     }
 }
 
@@ -95,9 +100,13 @@ fn write_pictures(dir: &Path, chair: &WorldChair, templates: &[grasping::databas
     Ok(())
 }
 
-/// "; attempt 1 (grasp 0): gripper a closed on nothing (width 0.0 mm); attempt 2 ..."
+/// "; attempt 1 (look 1, grasp 0): gripper a closed on nothing (width 0.0 mm); attempt 2 ...;
+/// look 2: detect 0.41 s, plan 0.20 s"
 fn attempts(r: &sim::episode::EpisodeReport) -> String {
-    r.attempts.iter().map(|a| format!("; attempt {} (grasp {}): {}", a.number, a.rank, a.reason)).collect()
+    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
+    let attempts = r.attempts.iter().map(|a| format!("; attempt {} (look {}, grasp {}): {}", a.number, a.look, a.rank, a.reason));
+    let looks = r.looks.iter().skip(1).map(|l| format!("; look {}: detect {} s, plan {} s{}", l.number, f(l.detect), f(l.plan), if l.reason.is_empty() { String::new() } else { format!(" ({})", l.reason) }));
+    attempts.chain(looks).collect()
 }
 
 fn line(r: &sim::episode::EpisodeReport) -> String {
@@ -127,6 +136,9 @@ fn line(r: &sim::episode::EpisodeReport) -> String {
 fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Template]) -> Result<ExitCode> {
     if a.out_dir.is_some() {
         bail!("--out-dir: the pictures come from --bus direct");
+    }
+    if a.common.relook {
+        bail!("--relook true: the fresh look is not on the bus path (the controller node retries on the first grasp set); give --relook false with --bus memq");
     }
     let json = a.json;
     let ep = sim::episode::memq::run_memq_episode(chair, templates, a.common.seed, "", |l| {

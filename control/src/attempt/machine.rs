@@ -41,6 +41,28 @@ pub struct AttemptRecord {
     pub end: Option<AttemptEnd>,
     /// `end`'s reason ("" while running).
     pub reason: String,
+    /// Which detection (look) of the episode the grasp came from: 1 the first,
+    /// 2.. a fresh look after a failed attempt (the driver sets it, see
+    /// [`Attempts::set_look`]).
+    pub look: usize,
+    /// Diagnostic, ground truth, report only: how far the TRUE chair moved
+    /// during this attempt (from its reach to the next look or the end). Only
+    /// the simulator knows it; nothing decides on it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chair_moved: Option<TrueMotion>,
+}
+
+/// How far a rigid body moved between two poses (diagnostic; see [`AttemptRecord::chair_moved`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct TrueMotion {
+    /// Horizontal displacement of the centre of mass (m).
+    pub horizontal: f64,
+    /// Vertical displacement of the centre of mass (m).
+    pub vertical: f64,
+    /// Rotation about the vertical (deg, signed).
+    pub yaw_deg: f64,
+    /// Angle between the body's up axis before and after (deg).
+    pub tilt_deg: f64,
 }
 
 /// What the driver does next.
@@ -72,11 +94,13 @@ pub struct Attempts {
     params: CheckParams,
     records: Vec<AttemptRecord>,
     current: Option<Current>,
+    /// The look the next [`Attempts::begin`] records.
+    look: usize,
 }
 
 impl Attempts {
     pub fn new(params: CheckParams) -> Self {
-        Attempts { params, records: Vec::new(), current: None }
+        Attempts { params, records: Vec::new(), current: None, look: 1 }
     }
 
     pub fn params(&self) -> &CheckParams {
@@ -94,6 +118,18 @@ impl Attempts {
     /// The phase being streamed.
     pub fn phase(&self) -> Option<Phase> {
         self.current.as_ref().map(|c| c.phase)
+    }
+
+    /// The grasps begun from now on come from detection number `look` (1: the first).
+    pub fn set_look(&mut self, look: usize) {
+        self.look = look;
+    }
+
+    /// Record the diagnostic true motion of the chair during the last attempt.
+    pub fn note_chair_moved(&mut self, motion: TrueMotion) {
+        if let Some(r) = self.records.last_mut() {
+            r.chair_moved = Some(motion);
+        }
     }
 
     /// Whether another grasp may be executed.
@@ -124,6 +160,8 @@ impl Attempts {
             rise: None,
             end: None,
             reason: String::new(),
+            look: self.look,
+            chair_moved: None,
         });
         let trajectory = Box::new(phases::reach(&plan.trajectory));
         self.current = Some(Current { plan: plan.trajectory.clone(), knots, phase: Phase::Reach, at_grasp: None, pending: None, settles: 0 });

@@ -29,5 +29,5 @@ pub mod machine;
 pub mod phases;
 
 pub use checks::{check_grasp, check_liftoff, expected_width, AttemptEnd, CheckParams, GripperObs, Observation};
-pub use machine::{AttemptRecord, Attempts, Step};
+pub use machine::{AttemptRecord, Attempts, Step, TrueMotion};
 pub use phases::Phase;

@@ -65,6 +65,8 @@ pub struct BenchRow {
     pub seconds: StageSeconds,
     /// Every executed grasp and why it ended.
     pub attempts: Vec<control::attempt::AttemptRecord>,
+    /// Every detection (the first and each fresh look) with its stage times.
+    pub looks: Vec<super::runner::LookRecord>,
 }
 
 impl BenchRow {
@@ -73,7 +75,12 @@ impl BenchRow {
         if self.attempts.is_empty() {
             return "-".into();
         }
-        let each: Vec<String> = self.attempts.iter().map(|a| format!("g{} {}", a.rank, a.end.as_ref().map_or("running".into(), |e| e.short()))).collect();
+        // a grasp from a fresh look carries its look number: "L2 g3"
+        let each: Vec<String> = self
+            .attempts
+            .iter()
+            .map(|a| format!("{}g{} {}", if a.look > 1 { format!("L{} ", a.look) } else { String::new() }, a.rank, a.end.as_ref().map_or("running".into(), |e| e.short())))
+            .collect();
         format!("{}: {}", self.attempts.len(), each.join(", "))
     }
 
@@ -94,6 +101,7 @@ impl BenchRow {
             tilt_deg: r.tilt_deg,
             seconds: r.seconds,
             attempts: r.attempts.clone(),
+            looks: r.looks.clone(),
         }
     }
 }

@@ -20,9 +20,10 @@
 
 use std::time::Instant;
 
-use control::attempt::{AttemptRecord, Attempts, CheckParams, GripperObs, Observation, Phase, Step};
+use control::attempt::{AttemptRecord, Attempts, CheckParams, GripperObs, Observation, Phase, Step, TrueMotion};
 use control::bus::translate::{CLOSE_FORCE, CLOSE_SPEED};
 use control::plan::{DualPlan, DualTrajectory};
+use nalgebra::Isometry3;
 use serde::Serialize;
 use stream_core::{Event, StreamState, Streamer};
 
@@ -153,6 +154,43 @@ pub fn stream_phase(cell: &mut RobotCell, trajectory: DualTrajectory, physics: &
     Ok(last.unwrap_or_default())
 }
 
+/// What a retry's planner gets after a failed attempt, once the arms are back
+/// at the pre-grasp (and, for a fresh look, the chair had `settle_s` to come
+/// to rest).
+pub struct Retry {
+    /// Rank (in the list of the look it came from) of the grasp that failed.
+    pub after_rank: usize,
+    /// Measured joints of arms a and b.
+    pub q: [Joints; 2],
+    /// The TRUE chair pose now (the body frame I in W) relative to where it
+    /// stood at the start: `X_WI_now · X_WI_0⁻¹`. For the simulated cameras
+    /// only (they render the chair where it is, as real cameras see it);
+    /// a planner must not read it.
+    pub X_W_moved: Isometry3<f64>,
+}
+
+/// The next grasp a retry's planner chose, and the look (detection number) it came from.
+pub struct Next {
+    pub candidate: Candidate,
+    pub look: usize,
+}
+
+/// The true motion between two poses of the chair's body frame (diagnostic).
+pub fn true_motion(X_WI_0: &Isometry3<f64>, X_WI_1: &Isometry3<f64>) -> TrueMotion {
+    let d = X_WI_1.translation.vector - X_WI_0.translation.vector;
+    let R = X_WI_1.rotation * X_WI_0.rotation.inverse();
+    // tilt: where the rotation takes the world's up axis
+    let up1 = R * nalgebra::Vector3::z();
+    // yaw: where the rotation takes a horizontal axis, about z
+    let x1 = R * nalgebra::Vector3::x();
+    TrueMotion {
+        horizontal: d.xy().norm(),
+        vertical: d.z,
+        yaw_deg: x1.y.atan2(x1.x).to_degrees(),
+        tilt_deg: nalgebra::Vector3::z().angle(&up1).to_degrees(),
+    }
+}
+
 /// Run `first` on `chair` in a fresh cell, with the checks and retries of
 /// `checks`; `next(after_rank, q)` plans the next ranked grasp after
 /// `after_rank` from the measured joints `q` (or says why none plans).
@@ -168,8 +206,31 @@ pub fn execute(
     verdict: &VerdictParams,
     checks: &CheckParams,
 ) -> Result<(Execution, DualPlan), PhysicsError> {
+    let next = |r: &Retry| next(r.after_rank, r.q).map(|candidate| Next { candidate, look: 1 });
+    execute_looking(chair, first, next, 0.0, physics, hold_s, verdict, checks)
+}
+
+/// [`execute`] whose retry planner may look again: before each retry the cell
+/// holds the arms where they backed out for `settle_s` of simulated time (the
+/// chair comes to rest), then `next` gets the [`Retry`] (with the chair's
+/// displacement, for the cameras) and returns the next grasp and its look.
+/// Every attempt records the chair's true motion from its reach to the retry
+/// (or the end) as a diagnostic.
+#[allow(clippy::too_many_arguments)]
+pub fn execute_looking(
+    chair: &ChairBody,
+    first: Candidate,
+    mut next: impl FnMut(&Retry) -> Result<Next, String>,
+    settle_s: f64,
+    physics: &LiftConfig,
+    hold_s: f64,
+    verdict: &VerdictParams,
+    checks: &CheckParams,
+) -> Result<(Execution, DualPlan), PhysicsError> {
     let wall = Instant::now();
     let mut cell = RobotCell::new(chair, first.plan.home, physics)?;
+    let X_WI_start = cell.chair_pose()?;
+    let mut X_WI_attempt = X_WI_start;
     let mut phases = PhaseTimes::default();
     let mut attempts = Attempts::new(*checks);
     let mut step = attempts.begin(first.rank, &first.plan, first.expected_width);
@@ -182,14 +243,28 @@ pub fn execute(
                 if phase == Phase::Reach {
                     // a new attempt: grasp and slip are measured from its own close
                     cell.begin_attempt();
+                    X_WI_attempt = cell.chair_pose()?;
                 }
                 last = Some(stream_phase(&mut cell, *trajectory, physics, &mut phases, phase)?);
                 let o = observe(&cell)?;
                 step = attempts.phase_done(&o);
             }
             Step::Replan { after_rank, q } => {
-                step = match next(after_rank, q) {
-                    Ok(c) => {
+                if settle_s > 0.0 {
+                    if let Some((qa, qb)) = last {
+                        cell.set_joint_target(0, &qa, &[0.0; 6]);
+                        cell.set_joint_target(1, &qb, &[0.0; 6]);
+                    }
+                    for _ in 0..(settle_s / physics.dt).round() as u64 {
+                        cell.step()?;
+                    }
+                }
+                let X_WI_now = cell.chair_pose()?;
+                attempts.note_chair_moved(true_motion(&X_WI_attempt, &X_WI_now));
+                let retry = Retry { after_rank, q, X_W_moved: X_WI_now * X_WI_start.inverse() };
+                step = match next(&retry) {
+                    Ok(Next { candidate: c, look }) => {
+                        attempts.set_look(look);
                         let s = attempts.begin(c.rank, &c.plan, c.expected_width);
                         plan = c.plan;
                         s
@@ -199,6 +274,9 @@ pub fn execute(
             }
             Step::Lifted => break,
             Step::GaveUp { reason } => {
+                if attempts.records().last().is_some_and(|r| r.chair_moved.is_none() && r.end.is_some()) {
+                    attempts.note_chair_moved(true_motion(&X_WI_attempt, &cell.chair_pose()?));
+                }
                 gave_up = Some(reason);
                 break;
             }

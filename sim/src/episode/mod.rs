@@ -33,5 +33,5 @@ pub mod memq;
 
 pub use bench::{bench, BenchReport, BenchRow, BenchSummary};
 pub use chair::{ChairSource, WorldChair};
-pub use execute::{execute, Candidate, Execution};
-pub use runner::{run_episode, Artifacts, Episode, EpisodeConfig, EpisodeReport, Stage, StageSeconds};
+pub use execute::{execute, execute_looking, Candidate, Execution, Next, Retry};
+pub use runner::{run_episode, Artifacts, Episode, EpisodeConfig, EpisodeReport, LookRecord, Stage, StageSeconds};

@@ -18,7 +18,7 @@ use perception::segmentation::{segment, SegmentParams, View};
 use serde::Serialize;
 
 use super::chair::WorldChair;
-use super::execute::{execute, Candidate, Execution, PhaseTimes};
+use super::execute::{execute, execute_looking, Candidate, Execution, Next, PhaseTimes, Retry};
 use crate::camera::{render_scene, KinectModel};
 use crate::node::frame_seed;
 use crate::physics::bullet::PhysicsError;
@@ -68,6 +68,15 @@ pub struct EpisodeConfig {
     pub max_plan_attempts: usize,
     /// The closed-loop checks and the retry budget (executed grasps).
     pub checks: CheckParams,
+    /// A fresh look after a failed attempt: once the arms have backed out to
+    /// the pre-grasp and the chair had `relook_settle_s` to come to rest, sense
+    /// (a new frame of the noise stream), segment and detect again, and plan
+    /// the next grasp from the new detection, skipping the grasps already
+    /// executed (template, rank in the template's database list). Off: the
+    /// next grasp of the first detection's list.
+    pub relook: bool,
+    /// Simulated time the cell holds the backed-out arms before a fresh look (s).
+    pub relook_settle_s: f64,
 }
 
 impl Default for EpisodeConfig {
@@ -83,8 +92,32 @@ impl Default for EpisodeConfig {
             hold_s: 2.5,
             max_plan_attempts: 20,
             checks: CheckParams::default(),
+            relook: RELOOK_DEFAULT,
+            relook_settle_s: 0.5,
         }
     }
+}
+
+/// [`EpisodeConfig::relook`]'s default (and the CLI's).
+pub const RELOOK_DEFAULT: bool = false;
+
+/// One detection of the episode (the first, or a fresh look after a failed attempt).
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct LookRecord {
+    /// 1, 2, 3 (the attempts' `look`).
+    pub number: usize,
+    pub object_points: usize,
+    pub template: Option<String>,
+    /// Registration accepted and grasps transferred.
+    pub detected: bool,
+    pub grasps_transferred: usize,
+    /// Wall-clock seconds: sense, segment, detect, plan (None: not reached).
+    pub sense: Option<f64>,
+    pub segment: Option<f64>,
+    pub detect: Option<f64>,
+    pub plan: Option<f64>,
+    /// Why this look ended the episode ("" if it did not).
+    pub reason: String,
 }
 
 /// Wall-clock seconds per stage (`None`: not reached).
@@ -129,6 +162,8 @@ pub struct EpisodeReport {
     pub plan_attempts: usize,
     /// Every executed grasp (at most `checks.max_attempts`) and why it ended.
     pub attempts: Vec<AttemptRecord>,
+    /// Every detection: the first and each fresh look (`relook`).
+    pub looks: Vec<LookRecord>,
     pub seconds: StageSeconds,
     /// Simulated phase times of the execution.
     pub phases: Option<PhaseTimes>,
@@ -167,9 +202,16 @@ fn timed<T>(slot: &mut Option<f64>, f: impl FnOnce() -> T) -> T {
 
 /// Stage `sense`: both cameras' views of the chair on the floor, and their depth frames.
 pub fn sense(chair: &WorldChair, camera: &KinectModel, seed: u64) -> Result<(Vec<View>, Vec<DepthFrame>), String> {
-    let scene = Scene::new(&chair.mesh).map_err(|e| e.to_string())?;
+    sense_mesh(&chair.mesh, camera, seed, 0)
+}
+
+/// Both cameras' views of `mesh` on the floor (the simulated cameras render
+/// only the chair and the floor, never the arms), frame `frame` of the noise
+/// stream of `seed`.
+pub fn sense_mesh(mesh: &geometry::TriMesh, camera: &KinectModel, seed: u64, frame: u64) -> Result<(Vec<View>, Vec<DepthFrame>), String> {
+    let scene = Scene::new(mesh).map_err(|e| e.to_string())?;
     let (mut views, mut frames) = (Vec::new(), Vec::new());
-    for c in render_scene(&scene, camera, &default_camera_poses(), frame_seed(seed, 0)) {
+    for c in render_scene(&scene, camera, &default_camera_poses(), frame_seed(seed, frame)) {
         let X_WC = c.info.X_WC().map_err(|e| format!("camera {}: {e}", c.info.name))?;
         views.push(View { name: c.info.name.clone(), X_WC, intrinsics: c.info.intrinsics, cloud: c.cloud });
         frames.push(c.depth);
@@ -225,6 +267,122 @@ pub fn execute_ranked(chair: &super::chair::WorldChair, result: &DetectResult, r
         }
     };
     execute(&chair.body, first, next, &cfg.physics, cfg.hold_s, &cfg.verdict, &cfg.checks)
+}
+
+/// The chair's surface where the chair now stands: `mesh` (as it stood at the
+/// start) moved by `X_W_moved` (see [`Retry::X_W_moved`]).
+pub fn moved_mesh(mesh: &geometry::TriMesh, X_W_moved: &Isometry3<f64>) -> geometry::TriMesh {
+    geometry::TriMesh { vertices: mesh.vertices.iter().map(|p| X_W_moved * p).collect(), triangles: mesh.triangles.clone() }
+}
+
+/// A grasp as executed: the template and its rank in the template's database
+/// list (`DetectedGrasp::template_rank`), the same on any look.
+pub type GraspId = (String, usize);
+
+/// Stage `plan` on a fresh look: the first of `result`'s ranked grasps (at most
+/// `attempts` tried) not in `executed` that plans from `cfg.start`.
+pub fn plan_ranked_skipping(result: &DetectResult, cfg: &PlanConfig, executed: &[GraspId], attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
+    let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
+    let scene = ArmScene::ur10_cell(Some(obstacle));
+    let mut first_error = None;
+    let mut tried = 0;
+    let fresh = result.grasps.iter().enumerate().filter(|(_, g)| !executed.iter().any(|(t, k)| *t == result.template && *k == g.template_rank));
+    for (rank, g) in fresh.take(attempts) {
+        tried += 1;
+        let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
+        match plan_dual(&scene, &X_WT, g.arms(), cfg) {
+            Ok(plan) => return Ok((rank, plan, tried)),
+            Err(e) => {
+                first_error.get_or_insert_with(|| format!("grasp {rank}: {e}"));
+            }
+        }
+    }
+    Err((tried, first_error.unwrap_or_else(|| "no grasp left that was not executed".into())))
+}
+
+/// Stages `sense`, `segment` and `detect` of look number `number` on `mesh`
+/// (the chair where it stands): frame `number - 1` of the depth publisher's
+/// noise stream, the registration seeded by `cfg.seed` as on the first look.
+/// An accepted detection with grasps, or why not (the look's record says
+/// how far it got).
+pub fn look(mesh: &geometry::TriMesh, templates: &[Template], cfg: &EpisodeConfig, number: usize) -> (LookRecord, Result<(DetectResult, geometry::PointCloud), String>) {
+    let mut rec = LookRecord { number, ..Default::default() };
+    let views = match timed(&mut rec.sense, || sense_mesh(mesh, &cfg.camera, cfg.seed, number as u64 - 1)) {
+        Ok((views, _)) => views,
+        Err(e) => return fail(rec, format!("sense: {e}")),
+    };
+    let object = match timed(&mut rec.segment, || segment(&views, &cfg.segment)) {
+        Ok(s) => s.object,
+        Err(e) => return fail(rec, format!("segment: {e}")),
+    };
+    rec.object_points = object.points.len();
+    let mut dp = cfg.detect.clone();
+    dp.cpd.seed = cfg.seed;
+    let result = match timed(&mut rec.detect, || detect(templates, &object.points, &dp)) {
+        Ok(r) => r,
+        Err(e) => return fail(rec, format!("detect: {e}")),
+    };
+    rec.template = Some(result.template.clone());
+    rec.grasps_transferred = result.grasps.len();
+    let r = &result.registration;
+    if !r.accepted {
+        let why = format!("detect: registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})", result.template, r.fit_surface, r.coverage, r.confidence);
+        return fail(rec, why);
+    }
+    if result.grasps.is_empty() {
+        return fail(rec, "detect: no transferred grasp closes on the reconstruction".into());
+    }
+    rec.detected = true;
+    (rec, Ok((result, object)))
+}
+
+fn fail<T>(mut rec: LookRecord, why: String) -> (LookRecord, Result<T, String>) {
+    rec.reason = why.clone();
+    (rec, Err(why))
+}
+
+/// [`execute_ranked`] with a fresh look before every retry (`cfg.relook`): the
+/// cameras see the chair where the failed attempt left it, detect runs again
+/// and the next grasp is planned from the new detection, skipping the grasps
+/// executed so far. Returns the execution, the last plan, the fresh looks'
+/// records and the detection the last executed grasp came from (`None`: the
+/// first one, `result`).
+pub fn execute_relooking(chair: &WorldChair, templates: &[Template], result: &DetectResult, rank: usize, plan: DualPlan, cfg: &EpisodeConfig) -> Result<(Execution, DualPlan, Vec<LookRecord>, Option<DetectResult>), PhysicsError> {
+    let first = Candidate { rank, expected_width: expected_widths(&result.grasps[rank]), plan };
+    let mut looks: Vec<LookRecord> = Vec::new();
+    let mut current: Option<DetectResult> = None;
+    let mut executed: Vec<GraspId> = Vec::new();
+    let next = |r: &Retry| {
+        let now = current.as_ref().unwrap_or(result);
+        executed.push((now.template.clone(), now.grasps[r.after_rank].template_rank));
+        let number = looks.len() + 2;
+        let (mut rec, detected) = look(&moved_mesh(&chair.mesh, &r.X_W_moved), templates, cfg, number);
+        let fresh = match detected {
+            Ok((fresh, _)) => fresh,
+            Err(e) => {
+                looks.push(rec);
+                return Err(format!("fresh look {number}: {e}"));
+            }
+        };
+        let pc = PlanConfig { start: Some(r.q), ..cfg.plan };
+        let planned = timed(&mut rec.plan, || plan_ranked_skipping(&fresh, &pc, &executed, cfg.max_plan_attempts));
+        match planned {
+            Ok((rank, plan, _)) => {
+                looks.push(rec);
+                let c = Candidate { rank, expected_width: expected_widths(&fresh.grasps[rank]), plan };
+                current = Some(fresh);
+                Ok(Next { candidate: c, look: number })
+            }
+            Err((tried, e)) => {
+                rec.reason = format!("plan: none of {tried} ranked grasps not executed yet plans from where the arms are; first: {e}");
+                let why = format!("fresh look {number}: {}", rec.reason);
+                looks.push(rec);
+                Err(why)
+            }
+        }
+    };
+    let (exec, last) = execute_looking(&chair.body, first, next, cfg.relook_settle_s, &cfg.physics, cfg.hold_s, &cfg.verdict, &cfg.checks)?;
+    Ok((exec, last, looks, current))
 }
 
 /// Run one episode of `chair` against the database `templates`.
@@ -306,12 +464,34 @@ fn run_stages(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig, r
         }
     };
     // 5. execute (with the closed-loop checks and retries), 6. verdict
+    report.looks.push(LookRecord {
+        number: 1,
+        object_points: report.object_points,
+        template: report.template.clone(),
+        detected: true,
+        grasps_transferred: report.grasps_transferred,
+        sense: seconds.sense,
+        segment: seconds.segment,
+        detect: seconds.detect,
+        plan: seconds.plan,
+        reason: String::new(),
+    });
     let t = Instant::now();
-    let (exec, last_plan) = execute_ranked(chair, result, rank, plan, cfg)?;
+    let (exec, last_plan) = if cfg.relook {
+        let (exec, last_plan, looks, last_look) = execute_relooking(chair, templates, result, rank, plan, cfg)?;
+        report.looks.extend(looks);
+        if let Some(r) = last_look {
+            art.detect = Some(r);
+        }
+        (exec, last_plan)
+    } else {
+        execute_ranked(chair, result, rank, plan, cfg)?
+    };
     seconds.execute = Some(t.elapsed().as_secs_f64());
     let rank = exec.rank().unwrap_or(rank);
     report.chosen = Some(rank);
     report.attempts = exec.attempts.clone();
+    let result = art.detect.as_ref().expect("a detection was made");
     art.chosen = Some(result.grasps[rank].clone());
     let v = exec.verdict.clone();
     report.phases = Some(exec.phases);
