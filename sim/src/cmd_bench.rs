@@ -125,8 +125,8 @@ mod tests {
     /// The table's fit column is the surface fit detect's refusal check uses, not
     /// the mean over every template point (hidden parts included); the JSON row
     /// keeps both keys.
-    fn attempt(number: usize, rank: usize, end: AttemptEnd) -> AttemptRecord {
-        AttemptRecord { number, rank, expected_width: [0.03; 2], at_grasp: None, at_liftoff: None, rise: None, reason: end.reason(), end: Some(end), look: 1, chair_moved: None }
+    fn attempt(number: usize, look: usize, rank: usize, end: AttemptEnd) -> AttemptRecord {
+        AttemptRecord { number, rank, expected_width: [0.03; 2], at_grasp: None, at_liftoff: None, rise: None, reason: end.reason(), end: Some(end), look, chair_moved: None }
     }
 
     #[test]
@@ -146,14 +146,16 @@ mod tests {
             lift_height: 0.2,
             tilt_deg: 3.0,
             seconds: StageSeconds { detection: Some(0.5), total: 20.0, ..Default::default() },
-            attempts: vec![attempt(1, 0, AttemptEnd::ClosedOnNothing { arm: ArmId::B, width: 0.0 }), attempt(2, 3, AttemptEnd::Lifted)],
+            attempts: vec![attempt(1, 1, 0, AttemptEnd::ClosedOnNothing { arm: ArmId::B, width: 0.0 }), attempt(2, 2, 3, AttemptEnd::Lifted)],
+            looks: vec![],
         };
         let summary = summarise(std::slice::from_ref(&row));
         let report = BenchReport { rows: vec![row], summary };
         let md = markdown(&report);
         assert!(md.starts_with("| chair | template | surface fit (mm) |"), "{md}");
         assert!(md.contains("| desk:1009 | desk:0 | 7.1 |") && !md.contains("21.3"), "{md}");
-        assert!(md.contains("| yes | 2: g0 b on air, g3 lifted |"), "the attempts column: {md}");
+        // a grasp from a fresh look names its look
+        assert!(md.contains("| yes | 2: g0 b on air, L2 g3 lifted |"), "the attempts column: {md}");
         let json = serde_json::to_value(&report).unwrap();
         assert_eq!(json["rows"][0]["fit"], 0.0213);
         assert_eq!(json["rows"][0]["fit_surface"], 0.0071);

@@ -51,9 +51,10 @@ pub struct Common {
     pub mass: f64,
     /// After a failed attempt, look again (sense, segment, detect the chair where
     /// it now stands) and plan the next grasp from the new detection (`true`), or
-    /// take the next grasp of the first detection (`false`).
-    #[arg(long, default_value_t = sim::episode::runner::RELOOK_DEFAULT, action = clap::ArgAction::Set)]
-    pub relook: bool,
+    /// take the next grasp of the first detection (`false`). Default: true in
+    /// process (`--bus direct`, `bench`); `--bus memq` has no fresh look (false).
+    #[arg(long, action = clap::ArgAction::Set)]
+    pub relook: Option<bool>,
 }
 
 impl Common {
@@ -61,7 +62,7 @@ impl Common {
     pub fn load(&self) -> Result<(Vec<grasping::database::Template>, EpisodeConfig)> {
         check_mass(self.mass)?;
         let templates = grasping::database::load(&self.db).with_context(|| format!("--db {}", self.db.display()))?;
-        Ok((templates, EpisodeConfig { seed: self.seed, relook: self.relook, ..Default::default() }))
+        Ok((templates, EpisodeConfig { seed: self.seed, relook: self.relook.unwrap_or(sim::episode::runner::RELOOK_DEFAULT), ..Default::default() }))
     }
 }
 
@@ -137,7 +138,7 @@ fn run_memq(a: &Args, chair: &WorldChair, templates: &[grasping::database::Templ
     if a.out_dir.is_some() {
         bail!("--out-dir: the pictures come from --bus direct");
     }
-    if a.common.relook {
+    if a.common.relook == Some(true) {
         bail!("--relook true: the fresh look is not on the bus path (the controller node retries on the first grasp set); give --relook false with --bus memq");
     }
     let json = a.json;

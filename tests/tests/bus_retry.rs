@@ -54,7 +54,8 @@ fn same_decisions(bus: &[AttemptRecord], direct: &[AttemptRecord]) {
 #[test]
 fn the_controller_on_the_bus_and_the_in_process_episode_retry_alike() {
     let templates = vec![tests::cell_template(ChairKind::Dining, 0)];
-    let cfg = EpisodeConfig { seed: 7, ..Default::default() };
+    // the bus path has no fresh look: the in-process side retries without one too
+    let cfg = EpisodeConfig { seed: 7, relook: false, ..Default::default() };
     let dining = WorldChair::load(&ChairSource::Procedural("dining:3".parse().unwrap()), 6.0).unwrap();
     let ep = run_episode(&dining, &templates, &cfg).unwrap();
     let good = ep.artifacts.chosen.clone().expect("the scene's episode chose a grasp");

@@ -51,7 +51,8 @@ fn decide(machine: &mut Attempts, cell: &mut RobotCell, physics: &sim::physics::
 #[test]
 fn a_gripper_closing_on_air_is_retried_with_the_next_grasp_and_a_one_gripper_hold_is_caught_at_liftoff() {
     let templates = vec![tests::cell_template(ChairKind::Dining, 0)];
-    let cfg = EpisodeConfig { seed: 7, ..Default::default() };
+    // the retry on the first detection's list (the fresh look: episode_relook.rs)
+    let cfg = EpisodeConfig { seed: 7, relook: false, ..Default::default() };
     let dining = chair("dining:3");
     let ep = run_episode(&dining, &templates, &cfg).unwrap();
     assert!(ep.report.lifted, "the scene's own episode lifts: {}", ep.report.reason);

@@ -179,9 +179,18 @@ impl Attempts {
         Step::GaveUp { reason: why }
     }
 
-    /// "attempt 1 (grasp 0): gripper a closed on nothing; attempt 2 (grasp 3): lift-off checked, lifted".
+    /// "attempt 1 (grasp 0): gripper a closed on nothing; attempt 2 (look 2, grasp 3): lift-off checked, lifted".
     pub fn summary(&self) -> String {
-        self.records.iter().filter(|r| r.end.is_some()).map(|r| format!("attempt {} (grasp {}): {}", r.number, r.rank, r.reason)).collect::<Vec<_>>().join("; ")
+        self.records
+            .iter()
+            .filter(|r| r.end.is_some())
+            .map(|r| {
+                // a grasp from a fresh look names it
+                let look = if r.look > 1 { format!("look {}, ", r.look) } else { String::new() };
+                format!("attempt {} ({look}grasp {}): {}", r.number, r.rank, r.reason)
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
     }
 
     fn end_attempt(&mut self, end: AttemptEnd) {

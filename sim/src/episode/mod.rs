@@ -18,7 +18,16 @@
 //!    readings: after the close (object detected, width as expected) and at a
 //!    lift-off of a few centimetres (still held, the arms carry the chair); a
 //!    failed check releases, backs out and tries the next ranked grasp, planned
-//!    from the measured joints, up to 3 executed grasps; then the lift, the hold;
+//!    from the measured joints, up to 3 executed grasps; then the lift, the hold.
+//!    With `EpisodeConfig::relook` (default) a retry first takes a fresh look:
+//!    the cell holds the backed-out arms at the pre-grasp for
+//!    `relook_settle_s`, the cameras (which render only the chair and the
+//!    floor, never the arms) see the chair where the failed attempt left it
+//!    (frame `look - 1` of the noise stream), segment and detect run again and
+//!    the next grasp is planned from the new detection, skipping the grasps
+//!    executed so far (template and `DetectedGrasp::template_rank`). A failed
+//!    re-detection ends the episode with its reason; the report's `looks` give
+//!    each look's stage times and each attempt its `look`;
 //! 6. `verdict`: [`judge`](crate::physics::verdict::judge) over the hold.
 //!
 //! Nothing in stages 1-5 sees the true chair except the cameras and the physics.

@@ -73,7 +73,8 @@ pub struct EpisodeConfig {
     /// (a new frame of the noise stream), segment and detect again, and plan
     /// the next grasp from the new detection, skipping the grasps already
     /// executed (template, rank in the template's database list). Off: the
-    /// next grasp of the first detection's list.
+    /// next grasp of the first detection's list. The bus path
+    /// (`control::bus::process`) has no fresh look yet: it retries as off.
     pub relook: bool,
     /// Simulated time the cell holds the backed-out arms before a fresh look (s).
     pub relook_settle_s: f64,
@@ -98,8 +99,10 @@ impl Default for EpisodeConfig {
     }
 }
 
-/// [`EpisodeConfig::relook`]'s default (and the CLI's).
-pub const RELOOK_DEFAULT: bool = false;
+/// [`EpisodeConfig::relook`]'s default (and the CLI's for `--bus direct` and
+/// `bench`): on, measured (the mesh bench 8 of 19 lifted against 7
+/// without, procedural:24 24 of 24 against 23).
+pub const RELOOK_DEFAULT: bool = true;
 
 /// One detection of the episode (the first, or a fresh look after a failed attempt).
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
