@@ -9,11 +9,12 @@
 //!
 //! With the fresh look the retry senses the chair where it now stands,
 //! detects again and plans from the new detection: attempt 2 must come from
-//! look 2, the grasp it executed must follow the chair (its TCPs within 3 cm,
-//! plus what attempt 1 nudged the chair by, of `D` applied to the same database
-//! grasp of the first detection, and more than 10 cm from where that grasp was), and the chair must be lifted. Without
-//! the fresh look the retry's grasp would be the first detection's next one,
-//! from look 1, on the chair's old place.
+//! look 2 and not be the database grasp that failed; its grasp must follow the
+//! chair (TCPs within 3 cm, plus what attempt 1 nudged the chair by, of `D`
+//! applied to the same database grasp of the first detection, and more than
+//! 10 cm from where that grasp was), and the chair must be lifted. Without the
+//! fresh look the retry's grasp would be the first detection's next one, from
+//! look 1, on the chair's old place.
 #![allow(non_snake_case)]
 
 use control::attempt::AttemptEnd;
@@ -73,6 +74,7 @@ fn after_a_failed_attempt_on_a_displaced_chair_the_fresh_look_plans_on_the_chair
     assert_eq!(looks.first().map(|l| (l.number, l.detected)), Some((2, true)));
     let fresh = last.expect("the fresh look's detection");
     let g_new = &fresh.grasps[a2.rank];
+    assert_ne!(g_new.template_rank, first.grasps[rank].template_rank, "the grasp that failed is not executed again");
     let g_old = first.grasps.iter().find(|g| g.template_rank == g_new.template_rank).expect("the same database grasp on the first look");
     for arm in 0..2 {
         let p_new = g_new.grasp.arms[arm].X_WG.translation.vector;
