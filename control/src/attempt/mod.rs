@@ -23,6 +23,12 @@
 //! the in-process episode (`sim::episode::execute`) from the Bullet cell's
 //! readings. Neither driver decides anything itself, so the three paths make
 //! the same decisions on the same readings. Nothing here sees the true chair.
+//!
+//! Where the next grasp comes from is the driver's: the in-process episode
+//! with `relook` (its default) looks again after a failed attempt and plans
+//! from the new detection ([`AttemptRecord::look`] says which); the controller
+//! node has no fresh look yet and plans the next grasp of the one set it got
+//! (the same as the episode with `relook` off).
 
 pub mod checks;
 pub mod machine;
