@@ -20,7 +20,16 @@
 //! - **grasp**: the open gripper at the grasp;
 //! - **between the pads**: the closing region, the box the pads' faces sweep
 //!   when they close (pad width along x, the open distance along y, pad length
-//!   along z), must hold at least `min_between` observed points.
+//!   along z), must hold at least `min_between` observed points;
+//! - **on the contacts**: the part of that region the reconstruction says the
+//!   pads will clamp — the pad footprint, inflated by `margin`, between the two
+//!   contact points along the closing axis (± `margin`) — must hold at least
+//!   `min_on_contacts` observed points. The closing region is the whole 136 mm
+//!   opening: an observed point 50 mm beside the part the reconstruction puts
+//!   between the pads passes it, and the pads then close on air (the real
+//!   chairs of `chairlift-sim bench`: ikea_agne's first two grasps had both
+//!   TCPs 28-52 mm from the true surface, no true material between the open
+//!   pads, and observed points in the closing region).
 //!
 //! Every gripper box is inflated by `margin`, and up to `max_stray` points
 //! inside a pose (or the approach) are tolerated as noise: the segmented cloud
@@ -56,11 +65,14 @@ pub struct ObservedParams {
     /// good grasps; measured with `detect-bench`, 0 (off) gave one chair fewer
     /// whose first grasp is in force closure on the true chair, 2 no gain.
     pub min_between: usize,
+    /// Observed points required where the pads will clamp, between the two
+    /// contacts (see the module docs). Default 1 (0: off).
+    pub min_on_contacts: usize,
 }
 
 impl Default for ObservedParams {
     fn default() -> Self {
-        ObservedParams { margin: 0.005, max_stray: 1, min_between: 1 }
+        ObservedParams { margin: 0.005, max_stray: 1, min_between: 1, min_on_contacts: 1 }
     }
 }
 
@@ -84,6 +96,8 @@ pub struct GripperObservation {
     pub grasp: usize,
     /// In the closing region between the pads.
     pub between: usize,
+    /// In the pad footprint between the two contacts (0 when not counted).
+    pub on_contacts: usize,
 }
 
 /// The outcome for a dual grasp: the first check (in the order the robot meets
@@ -189,9 +203,32 @@ impl ObservedCloud {
         out
     }
 
+    /// Observed points in the pad footprint (inflated by `margin`) between the
+    /// contacts `p_W_contacts` along the closing axis (± `margin`) of a gripper at `X_WG`.
+    pub fn on_contacts(&self, gripper: &GripperParams, X_WG: &Isometry3<f64>, p_W_contacts: &[Point3<f64>; 2], margin: f64) -> usize {
+        let inv = X_WG.inverse();
+        let y = p_W_contacts.map(|c| (inv * c).y);
+        let (lo, hi) = (y[0].min(y[1]) - margin, y[0].max(y[1]) + margin);
+        let half = Vector3::new(gripper.pad_width / 2.0 + margin, (hi - lo) / 2.0, gripper.pad_length / 2.0 + margin);
+        let centre_G = Point3::new(0.0, (lo + hi) / 2.0, 0.0);
+        self.within(&(X_WG * centre_G), half.norm())
+            .filter(|q_W| {
+                let q = inv * *q_W;
+                q.x.abs() <= half.x && q.z.abs() <= half.z && q.y >= lo && q.y <= hi
+            })
+            .count()
+    }
+
     /// Both grippers of `g` and the first check one of them fails.
     pub fn check(&self, gripper: &GripperParams, g: &DualGrasp, pregrasp_distance: f64, p: &ObservedParams) -> ObservedCheck {
-        let grippers = [0, 1].map(|k| self.gripper(gripper, &g.arms[k].X_WG, pregrasp_distance, p));
+        let grippers = [0, 1].map(|k| {
+            let a = &g.arms[k];
+            let mut o = self.gripper(gripper, &a.X_WG, pregrasp_distance, p);
+            if p.min_on_contacts > 0 {
+                o.on_contacts = self.on_contacts(gripper, &a.X_WG, &[a.contacts[0].p, a.contacts[1].p], p.margin);
+            }
+            o
+        });
         let any = |f: &dyn Fn(&GripperObservation) -> bool| grippers.iter().any(f);
         let outcome = if any(&|o| o.pre_grasp > p.max_stray) {
             ObservedOutcome::PreGrasp
@@ -199,7 +236,7 @@ impl ObservedCloud {
             ObservedOutcome::Approach
         } else if any(&|o| o.grasp > p.max_stray) {
             ObservedOutcome::Grasp
-        } else if any(&|o| o.between < p.min_between) {
+        } else if any(&|o| o.between < p.min_between || o.on_contacts < p.min_on_contacts) {
             ObservedOutcome::EmptyBetweenPads
         } else {
             ObservedOutcome::Clear
@@ -232,9 +269,10 @@ mod tests {
         out
     }
 
+    /// Both arms at `X`, their contacts on the faces of the 4 cm bar (G's y = ±0.02).
     fn dual(X: Isometry3<f64>) -> DualGrasp {
-        let c = Contact { p: Point3::origin(), n: Vector3::z() };
-        let a = ArmGrasp { X_WG: X, contacts: [c, c], closed_y: [0.0, 0.0] };
+        let c = |y: f64| Contact { p: X * Point3::new(0.0, y, 0.0), n: X.rotation * Vector3::new(0.0, -y.signum(), 0.0) };
+        let a = ArmGrasp { X_WG: X, contacts: [c(0.02), c(-0.02)], closed_y: [0.0, 0.0] };
         DualGrasp { q: 1.0, v1: 0.0, epsilon: 0.0, arms: [a.clone(), a] }
     }
 
@@ -304,8 +342,33 @@ mod tests {
         assert_eq!(c.outcome, ObservedOutcome::EmptyBetweenPads, "{c:?}");
         assert_eq!(c.grippers[0].between, 0);
         // asking for no point between the pads accepts it
-        let none = ObservedParams { min_between: 0, ..Default::default() };
+        let none = ObservedParams { min_between: 0, min_on_contacts: 0, ..Default::default() };
         assert_eq!(ObservedCloud::new(&bar).check(&g, &dual(above), 0.15, &none).outcome, ObservedOutcome::Clear);
+    }
+
+    #[test]
+    fn observed_points_only_beside_the_contacts_do_not_confirm_the_part() {
+        let (bar, X) = scene();
+        let g = GripperParams::robotiq_2f140();
+        // the reconstruction puts a 2 cm part 4 cm along the closing axis from
+        // the bar: TCP moved to world y = -0.04, contacts at G's y = ±0.01.
+        // The bar is still inside the 136 mm closing region (G's y = +0.02 to
+        // +0.06 from this TCP, clear of the open pad) but not where the pads will clamp.
+        let off = Isometry3::from_parts(Translation3::new(0.0, -0.04, 0.3), X.rotation);
+        let mut d = dual(off);
+        for a in d.arms.iter_mut() {
+            a.contacts = [0.01, -0.01].map(|y| Contact { p: off * Point3::new(0.0, y, 0.0), n: off.rotation * Vector3::new(0.0, -f64::signum(y), 0.0) });
+        }
+        let c = ObservedCloud::new(&bar).check(&g, &d, 0.15, &ObservedParams::default());
+        assert!(c.grippers[0].between > 0, "the bar is in the closing region: {c:?}");
+        assert_eq!(c.grippers[0].on_contacts, 0, "{c:?}");
+        assert_eq!(c.outcome, ObservedOutcome::EmptyBetweenPads, "{c:?}");
+        // with the check off the same grasp is clear (the closing-region check alone passes it)
+        let off_check = ObservedParams { min_on_contacts: 0, ..Default::default() };
+        assert_eq!(ObservedCloud::new(&bar).check(&g, &d, 0.15, &off_check).outcome, ObservedOutcome::Clear);
+        // the grasp centred on the bar has the bar's points on its contacts
+        let on = ObservedCloud::new(&bar).check(&g, &dual(X), 0.15, &ObservedParams::default());
+        assert!(on.grippers[0].on_contacts >= 6 && on.clear(), "{on:?}");
     }
 
     #[test]
