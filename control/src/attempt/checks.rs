@@ -55,8 +55,15 @@ pub struct CheckParams {
     pub liftoff_settle_s: f64,
     /// A gripper whose width shrank by more than `max(max_width_loss,
     /// max_width_loss_rel · width at the grasp)` between the grasp check and the
-    /// lift-off check lost its part (m, fraction); less is the part turning in
-    /// a wide grip (rmf_OfficeChairBlue: 100.7 → 92.0 mm, and it lifts).
+    /// lift-off check lost its part (m, fraction); less is the part turning or
+    /// sliding in the grip while the pads still squeeze it. Measured on the real
+    /// chairs (`chairlift-sim episode`, seed 1, with this check off): the part
+    /// turning in a wide grip lifts (rmf_OfficeChairBlue 100.7 → 92.0 mm,
+    /// rmf_OfficeChairGrey 96.8 → 81.4 mm, −16 %, lifted 0.257 m, tilt 1.3°;
+    /// rmf_OfficeChairBlack 45.4 → 28.2 and 62.7 → 35.2 mm, −38 % and −44 %,
+    /// lifted 0.240 m): a gripper that still detects an object holds material.
+    /// A pad that slid off its part closes until the object detection drops
+    /// (fully closed) or onto an edge: more than half the width gone.
     pub max_width_loss: f64,
     pub max_width_loss_rel: f64,
     /// Each measured TCP must have risen by this fraction of `liftoff_height`
@@ -80,7 +87,7 @@ impl Default for CheckParams {
             liftoff_height: 0.04,
             liftoff_settle_s: 0.4,
             max_width_loss: 0.008,
-            max_width_loss_rel: 0.15,
+            max_width_loss_rel: 0.5,
             min_rise_fraction: 0.5,
             max_attempts: 3,
             release_s: 0.8,
@@ -251,9 +258,14 @@ mod tests {
         // gripper b closed through: a one-gripper hold
         let one = Observation { grippers: [held(0.029), GripperObs { width: 0.0, moving: false, object_detected: false }], ..ok };
         assert!(matches!(check_liftoff(&before, &one, &p), Err(AttemptEnd::LostAtLiftoff { arm: ArmId::B, .. })));
-        // width collapsed by 10 mm while still detecting (slid onto a thinner part)
-        let slid = Observation { grippers: [held(0.02), held(0.039)], ..ok };
+        // width collapsed from 30 to 12 mm while still detecting (slid onto an edge)
+        let slid = Observation { grippers: [held(0.012), held(0.039)], ..ok };
         assert!(matches!(check_liftoff(&before, &slid, &p), Err(AttemptEnd::LostAtLiftoff { arm: ArmId::A, .. })));
+        // a wide part turning in the grip, still squeezed, is held: rmf_OfficeChairGrey
+        // (96.8 → 81.4 mm) and rmf_OfficeChairBlack (45.4 → 28.2 mm) were lifted so
+        let wide = Observation { grippers: [held(0.0968), held(0.0454)], q };
+        let turned = Observation { grippers: [held(0.0814), held(0.0282)], q: up };
+        assert_eq!(check_liftoff(&wide, &turned, &p), Ok(()));
         // arm a stayed down
         let stalled = Observation { q: [q[0], up[1]], ..ok };
         assert!(matches!(check_liftoff(&before, &stalled, &p), Err(AttemptEnd::NotRisen { arm: ArmId::A, .. })));
