@@ -36,7 +36,12 @@ pub struct Observation {
 pub struct CheckParams {
     /// A closed width may be thinner than the expected opening by
     /// `max(thin_tolerance, thin_tolerance_rel · expected)` (m, fraction): less
-    /// is a part's edge or a different, thinner part.
+    /// is a part's edge or a different, thinner part. Measured and not kept:
+    /// 0.6 (rmf_OfficeChairBlack's 35.4 mm on a 78.2 mm reconstruction part
+    /// passes) lifted the same chairs (`chairlift-sim bench`: 9 of 11 real
+    /// chairs detected and reachable, procedural:24 seeds 1 and 2: 23 and 22),
+    /// Black one attempt sooner; desk:1003's first grasp then fails at lift-off
+    /// instead.
     pub thin_tolerance: f64,
     pub thin_tolerance_rel: f64,
     /// ... and wider by `max(thick_tolerance, thick_tolerance_rel · expected)`.
