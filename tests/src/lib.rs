@@ -28,3 +28,9 @@ pub fn cell_template(kind: ChairKind, seed: u64) -> Template {
     let name = format!("{}:{seed}", kind.name());
     build_template(&name, &name, &chair.mesh(), chair.mass_properties(CHAIR_DENSITY).com, &opts, &quiet()).expect("the template builds").0
 }
+
+/// The procedural chair `spec` (e.g. `dining:3`) as an episode's 6 kg world chair.
+pub fn world_chair(spec: &str) -> sim::episode::WorldChair {
+    let spec = spec.parse::<geometry::ChairSpec>().expect("a chair spec KIND:SEED");
+    sim::episode::WorldChair::load(&sim::episode::ChairSource::Procedural(spec), 6.0).expect("a procedural chair loads")
+}

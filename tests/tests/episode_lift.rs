@@ -16,15 +16,12 @@
 use control::collision::Scene as ArmScene;
 use control::plan::plan_dual;
 use geometry::chair::ChairKind;
-use geometry::ChairSpec;
 use nalgebra::{Isometry3, Translation3};
 use control::attempt::{AttemptEnd, CheckParams};
 use sim::episode::execute::{execute, Candidate};
-use sim::episode::{run_episode, ChairSource, EpisodeConfig, WorldChair};
+use sim::episode::{run_episode, EpisodeConfig};
 
-fn chair(spec: &str) -> WorldChair {
-    WorldChair::load(&ChairSource::Procedural(spec.parse::<ChairSpec>().unwrap()), 6.0).unwrap()
-}
+use tests::world_chair as chair;
 
 #[test]
 fn an_unseen_dining_chair_is_lifted_and_the_same_grasps_in_the_air_are_not() {

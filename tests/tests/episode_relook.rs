@@ -19,14 +19,11 @@
 
 use control::attempt::AttemptEnd;
 use geometry::chair::ChairKind;
-use geometry::ChairSpec;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::episode::runner::{execute_relooking, moved_mesh, plan_ranked_from};
-use sim::episode::{run_episode, ChairSource, EpisodeConfig, WorldChair};
+use sim::episode::{run_episode, EpisodeConfig, WorldChair};
 
-fn chair(spec: &str) -> WorldChair {
-    WorldChair::load(&ChairSource::Procedural(spec.parse::<ChairSpec>().unwrap()), 6.0).unwrap()
-}
+use tests::world_chair as chair;
 
 /// `chair` moved by `D` (its surface for the cameras and its body for the physics).
 fn displaced(chair: &WorldChair, D: &Isometry3<f64>) -> WorldChair {

@@ -20,16 +20,13 @@ use control::attempt::{check_grasp, check_liftoff, phases, AttemptEnd, Attempts,
 use control::collision::Scene as ArmScene;
 use control::plan::{plan_dual, DualTrajectory};
 use geometry::chair::ChairKind;
-use geometry::ChairSpec;
 use nalgebra::{Isometry3, Translation3};
 use sim::episode::execute::{observe, stream_phase};
 use sim::episode::runner::{execute_ranked, expected_widths};
-use sim::episode::{run_episode, ChairSource, EpisodeConfig, WorldChair};
+use sim::episode::{run_episode, EpisodeConfig};
 use sim::physics::cell::{GripperAction, RobotCell};
 
-fn chair(spec: &str) -> WorldChair {
-    WorldChair::load(&ChairSource::Procedural(spec.parse::<ChairSpec>().unwrap()), 6.0).unwrap()
-}
+use tests::world_chair as chair;
 
 fn stream(cell: &mut RobotCell, t: DualTrajectory, physics: &sim::physics::lift::LiftConfig, phase: Phase) {
     stream_phase(cell, t, physics, &mut Default::default(), phase).unwrap();

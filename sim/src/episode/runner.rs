@@ -231,11 +231,18 @@ pub fn plan_ranked(result: &DetectResult, cfg: &PlanConfig, attempts: usize) -> 
 /// [`plan_ranked`] from rank `from` on (a retry plans the grasps after the one
 /// that failed, with `cfg.start` where the arms are).
 pub fn plan_ranked_from(result: &DetectResult, cfg: &PlanConfig, from: usize, attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
+    plan_first(result, cfg, result.grasps.iter().enumerate().skip(from), attempts, "no grasp to plan")
+}
+
+/// The first of `candidates` (rank, grasp; at most `attempts` tried) that plans
+/// around `result`'s reconstruction: its rank, plan and the number tried, or the
+/// number tried and the first error (`none` when there was no candidate).
+fn plan_first<'a>(result: &DetectResult, cfg: &PlanConfig, candidates: impl Iterator<Item = (usize, &'a DetectedGrasp)>, attempts: usize, none: &str) -> Result<(usize, DualPlan, usize), (usize, String)> {
     let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
     let scene = ArmScene::ur10_cell(Some(obstacle));
     let mut first_error = None;
     let mut tried = 0;
-    for (rank, g) in result.grasps.iter().enumerate().skip(from).take(attempts) {
+    for (rank, g) in candidates.take(attempts) {
         tried += 1;
         let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
         match plan_dual(&scene, &X_WT, g.arms(), cfg) {
@@ -245,7 +252,7 @@ pub fn plan_ranked_from(result: &DetectResult, cfg: &PlanConfig, from: usize, at
             }
         }
     }
-    Err((tried, first_error.unwrap_or_else(|| "no grasp to plan".into())))
+    Err((tried, first_error.unwrap_or_else(|| none.into())))
 }
 
 /// The expected openings of a detected grasp's two grippers (dual-grasp order):
@@ -285,22 +292,8 @@ pub type GraspId = (String, usize);
 /// Stage `plan` on a fresh look: the first of `result`'s ranked grasps (at most
 /// `attempts` tried) not in `executed` that plans from `cfg.start`.
 pub fn plan_ranked_skipping(result: &DetectResult, cfg: &PlanConfig, executed: &[GraspId], attempts: usize) -> Result<(usize, DualPlan, usize), (usize, String)> {
-    let obstacle = ChairObstacle::from_mesh(&result.reconstruction).map_err(|e| (0, format!("reconstruction as obstacle: {e}")))?;
-    let scene = ArmScene::ur10_cell(Some(obstacle));
-    let mut first_error = None;
-    let mut tried = 0;
     let fresh = result.grasps.iter().enumerate().filter(|(_, g)| !executed.iter().any(|(t, k)| *t == result.template && *k == g.template_rank));
-    for (rank, g) in fresh.take(attempts) {
-        tried += 1;
-        let X_WT: [Isometry3<f64>; 2] = [g.grasp.arms[0].X_WG, g.grasp.arms[1].X_WG];
-        match plan_dual(&scene, &X_WT, g.arms(), cfg) {
-            Ok(plan) => return Ok((rank, plan, tried)),
-            Err(e) => {
-                first_error.get_or_insert_with(|| format!("grasp {rank}: {e}"));
-            }
-        }
-    }
-    Err((tried, first_error.unwrap_or_else(|| "no grasp left that was not executed".into())))
+    plan_first(result, cfg, fresh, attempts, "no grasp left that was not executed")
 }
 
 /// Stages `sense`, `segment` and `detect` of look number `number` on `mesh`
@@ -327,16 +320,20 @@ pub fn look(mesh: &geometry::TriMesh, templates: &[Template], cfg: &EpisodeConfi
     };
     rec.template = Some(result.template.clone());
     rec.grasps_transferred = result.grasps.len();
-    let r = &result.registration;
-    if !r.accepted {
-        let why = format!("detect: registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})", result.template, r.fit_surface, r.coverage, r.confidence);
-        return fail(rec, why);
-    }
-    if result.grasps.is_empty() {
-        return fail(rec, "detect: no transferred grasp closes on the reconstruction".into());
+    if let Some(why) = refusal(&result) {
+        return fail(rec, format!("detect: {why}"));
     }
     rec.detected = true;
     (rec, Ok((result, object)))
+}
+
+/// Why a detection cannot be executed (`None`: accepted, with grasps).
+fn refusal(result: &DetectResult) -> Option<String> {
+    let r = &result.registration;
+    if !r.accepted {
+        return Some(format!("registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})", result.template, r.fit_surface, r.coverage, r.confidence));
+    }
+    result.grasps.is_empty().then(|| "no transferred grasp closes on the reconstruction".to_string())
 }
 
 fn fail<T>(mut rec: LookRecord, why: String) -> (LookRecord, Result<T, String>) {
@@ -444,16 +441,11 @@ fn run_stages(chair: &WorldChair, templates: &[Template], cfg: &EpisodeConfig, r
     report.grasps_transferred = result.grasps.len();
     report.grasps_reachable = result.grasps.iter().filter(|g| g.reachable()).count();
     report.reachable = report.grasps_reachable > 0;
-    let r = &result.registration;
-    if !r.accepted {
-        let why = format!("registration of template {} refused (surface fit {:.3} m, coverage {:.2}, confidence {:.2})", result.template, r.fit_surface, r.coverage, r.confidence);
+    if let Some(why) = refusal(result) {
         return Ok(Some((Stage::Detect, why)));
     }
-    if result.grasps.is_empty() {
-        return Ok(Some((Stage::Detect, "no transferred grasp closes on the reconstruction".into())));
-    }
     report.detected = true;
-    // 4. plan, in detect's order (reachable, then robust to the registration error, then score)
+    // 4. plan, in detect's order (reachable, clear of the observation, robust to the registration error, score)
     report.grasps_robust = result.grasps.iter().filter(|g| g.robust).count();
     let planned = timed(&mut seconds.plan, || plan_ranked(result, &cfg.plan, cfg.max_plan_attempts));
     let (rank, plan) = match planned {
