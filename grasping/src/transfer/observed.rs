@@ -39,7 +39,8 @@
 //! its five boxes.
 #![allow(non_snake_case)]
 
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use kiddo::SquaredEuclidean;
+use perception::segmentation::kdtree::{build_tree, key, Tree};
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
@@ -160,17 +161,16 @@ impl ObservedCounts {
 /// The observed cloud with its k-d tree.
 pub struct ObservedCloud {
     points: Vec<Point3<f64>>,
-    tree: ImmutableKdTree<f64, 3>,
+    tree: Tree,
 }
 
 impl ObservedCloud {
     pub fn new(points: &[Point3<f64>]) -> Self {
-        let coords: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-        ObservedCloud { points: points.to_vec(), tree: ImmutableKdTree::new_from_slice(&coords) }
+        ObservedCloud { points: points.to_vec(), tree: build_tree(points) }
     }
 
     fn within(&self, c: &Point3<f64>, radius: f64) -> impl Iterator<Item = &Point3<f64>> + '_ {
-        self.tree.within_unsorted::<SquaredEuclidean>(&[c.x, c.y, c.z], radius * radius).into_iter().map(|nn| &self.points[nn.item as usize])
+        self.tree.within_unsorted::<SquaredEuclidean>(&key(c), radius * radius).into_iter().map(|nn| &self.points[nn.item as usize])
     }
 
     /// The counts of one open gripper at `X_WG` approaching from `pregrasp_distance` back along its -z.
